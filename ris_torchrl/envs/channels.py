@@ -1,0 +1,100 @@
+"""Geometry and block-fading channels of the UAV-IoTD and UAV-RIS-IoTD links (Eqs. 1-7).
+
+All functions are batched: leading dimensions broadcast. Distances below 1 m (the
+reference distance of alpha_0) are clamped to 1 m so the far-field model stays finite.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+from .config import SystemConfig
+
+REFERENCE_DISTANCE = 1.0
+
+
+def distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Euclidean distance over the last dimension, clamped at the 1 m reference distance."""
+    return torch.linalg.vector_norm(a - b, dim=-1).clamp_min(REFERENCE_DISTANCE)
+
+
+def serving_ris(point: torch.Tensor, ris_positions: torch.Tensor) -> torch.Tensor:
+    """Position (..., 3) of the RIS nearest ``point`` (..., 3): it serves the slot (Remark 1)."""
+    return ris_positions[distance(point[..., None, :], ris_positions).argmin(-1)]
+
+
+def with_height(xy: torch.Tensor, height: float) -> torch.Tensor:
+    """Append the z coordinate ``height`` to points (..., 2)."""
+    return torch.cat([xy, torch.full_like(xy[..., :1], height)], -1)
+
+
+def complex_normal(shape, generator: torch.Generator | None, device) -> torch.Tensor:
+    """Samples of CN(0, 1): independent real and imaginary parts of variance 1/2."""
+    parts = torch.randn(*shape, 2, generator=generator, device=device)
+    return torch.complex(parts[..., 0], parts[..., 1]) * math.sqrt(0.5)
+
+
+def steering_vector(direction: torch.Tensor, m_r: int, m_c: int, spacing: float) -> torch.Tensor:
+    """UPA response a(u) = a_r(u) kron a_c(u), Eqs. (3) and (5).
+
+    ``direction``: (..., 2) direction cosines (u_x, u_y) = (sin theta cos xi, sin theta sin xi);
+    ``spacing`` in wavelengths. Rows run along x, columns along y; element (r, c) sits at
+    index r * m_c + c and has phase -2 pi spacing (r u_x + c u_y).
+    """
+    rows = torch.arange(m_r, device=direction.device, dtype=direction.dtype)
+    cols = torch.arange(m_c, device=direction.device, dtype=direction.dtype)
+    phase = rows[:, None] * direction[..., 0, None, None] + cols * direction[..., 1, None, None]
+    return torch.polar(torch.ones_like(phase), -2.0 * math.pi * spacing * phase).flatten(-2)
+
+
+def path_gain(d: torch.Tensor, exponent: float, config: SystemConfig) -> torch.Tensor:
+    """Large-scale power gain alpha_0 d^-k."""
+    return config.alpha_0 * d.pow(-exponent)
+
+
+def direct_channel(d_ud: torch.Tensor, nlos: torch.Tensor, config: SystemConfig) -> torch.Tensor:
+    """Rician UAV-IoTD channel h_UD, Eq. (1); ``nlos`` ~ CN(0, 1) of the same shape."""
+    r = config.r_ud
+    los = torch.polar(torch.ones_like(d_ud), -2.0 * math.pi * d_ud / config.wavelength)
+    small_scale = math.sqrt(r / (r + 1.0)) * los + math.sqrt(1.0 / (r + 1.0)) * nlos
+    return path_gain(d_ud, config.k1, config).sqrt() * small_scale
+
+
+def uav_ris_channel(q_uav: torch.Tensor, q_ris: torch.Tensor, config: SystemConfig) -> torch.Tensor:
+    """Deterministic LoS UAV-RIS channel h_UR, Eq. (2): shape (..., M)."""
+    d = distance(q_uav, q_ris)
+    direction = (q_uav - q_ris)[..., :2] / d[..., None]
+    a = steering_vector(direction, config.m_r, config.m_c, config.spacing)
+    return path_gain(d, config.k2, config).sqrt()[..., None] * a
+
+
+def ris_device_channel(q_ris: torch.Tensor, q_devices: torch.Tensor, nlos: torch.Tensor,
+                       config: SystemConfig) -> torch.Tensor:
+    """Rician RIS-IoTD channels h_RD, Eq. (4): shape (..., N, M).
+
+    ``q_ris``: (..., 3), broadcast against ``q_devices``: (..., N, 3); ``nlos`` ~ CN(0, I_M).
+    """
+    d = distance(q_devices, q_ris[..., None, :])
+    direction = (q_devices - q_ris[..., None, :])[..., :2] / d[..., None]
+    los = steering_vector(direction, config.m_r, config.m_c, config.spacing)
+    r = config.r_rd
+    small_scale = math.sqrt(r / (r + 1.0)) * los + math.sqrt(1.0 / (r + 1.0)) * nlos
+    return path_gain(d, config.k3, config).sqrt()[..., None] * small_scale
+
+
+def cascade_coefficients(h_rd: torch.Tensor, h_ur: torch.Tensor) -> torch.Tensor:
+    """c_m = h_RD[m] h_UR[m], so h_URD = sum_m c_m e^{j phi_m}, Eq. (7): shape (..., N, M)."""
+    return h_rd * h_ur[..., None, :]
+
+
+def phase_shifts(indices: torch.Tensor, bits: int) -> torch.Tensor:
+    """Unit-modulus reflection coefficients e^{j 2 pi l / 2^b} of level indices l."""
+    angle = indices.to(torch.get_default_dtype()) * (2.0 * math.pi / 2**bits)
+    return torch.polar(torch.ones_like(angle), angle)
+
+
+def effective_gain(h_direct: torch.Tensor, cascade: torch.Tensor, reflection: torch.Tensor) -> torch.Tensor:
+    """G = |h_UD + sum_m c_m phi_m|^2 for reflection coefficients ``reflection`` (..., M)."""
+    return (h_direct + (cascade * reflection).sum(-1)).abs().square()

@@ -1,0 +1,108 @@
+"""RIS phase controllers (spec section 3), batched over any leading dimensions.
+
+Each maximises |h0 + sum_m c_m e^{j phi_m}| over phi_m in {0, 2 pi / 2^b, ..., 2 pi (2^b - 1) / 2^b}
+for one receiver, with h0 = h_UD (shape ``(...)``) and c_m = h_RD[m] h_UR[m] (shape ``(..., M)``).
+They return the level indices l_m (phi_m = 2 pi l_m / 2^b), shape ``(..., M)``, dtype long.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+from .channels import phase_shifts
+
+
+def _levels(bits: int, device) -> torch.Tensor:
+    return phase_shifts(torch.arange(2**bits, device=device), bits)
+
+
+def ao(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int, iters: int = 5,
+       generator: torch.Generator | None = None) -> torch.Tensor:
+    """AO-RIS, the paper's Algorithm 3: element-wise coordinate ascent from a random start.
+
+    Each sweep visits the elements in order and gives each the best of its 2^b levels with the
+    others fixed; stops after ``iters`` sweeps or when a sweep changes no element anywhere.
+    Cost O(iters M 2^b).
+    """
+    n_levels = 2**bits
+    levels = torch.randint(n_levels, cascade.shape, generator=generator, device=cascade.device)
+    options = cascade[..., None] * _levels(bits, cascade.device)  # (..., M, L)
+    chosen = options.gather(-1, levels[..., None]).squeeze(-1)  # (..., M)
+    total = h_direct + chosen.sum(-1)
+    for _ in range(iters):
+        changed = torch.zeros((), dtype=torch.bool, device=cascade.device)
+        for m in range(cascade.shape[-1]):
+            rest = total - chosen[..., m]
+            best = (rest[..., None] + options[..., m, :]).abs().argmax(-1)
+            changed |= (best != levels[..., m]).any()
+            levels[..., m] = best
+            chosen[..., m] = options[..., m, :].gather(-1, best[..., None]).squeeze(-1)
+            total = rest + chosen[..., m]
+        if not changed:
+            break
+    return levels
+
+
+def optimal(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.Tensor:
+    """Exact discrete optimum by sorting the M 2^b breakpoints and sweeping (spec section 3).
+
+    For a direction psi of the total, element m takes the level nearest psi - arg(c_m); that choice
+    steps up by one level at psi = arg(c_m) + (l + 1/2) 2 pi / 2^b. The optimum is the best of the
+    M 2^b configurations between consecutive breakpoints, visited with a running sum.
+    Cost O(M 2^b log(M 2^b)), vectorised over the batch.
+    """
+    n_levels = 2**bits
+    step = 2.0 * math.pi / n_levels
+    theta = torch.angle(cascade)  # (..., M)
+    start = torch.round(-theta / step).long() % n_levels  # levels at psi = 0
+    unit = _levels(bits, cascade.device)
+    total0 = h_direct + (cascade * unit[start]).sum(-1)
+
+    old = torch.arange(n_levels, device=cascade.device)
+    breakpoints = torch.remainder(theta[..., None] + (old + 0.5) * step, 2.0 * math.pi)
+    deltas = cascade[..., None] * (unit[(old + 1) % n_levels] - unit[old])  # (..., M, L)
+    order = breakpoints.flatten(-2).argsort(-1)
+    sums = total0[..., None] + deltas.flatten(-2).gather(-1, order).cumsum(-1)
+    best = sums.abs().argmax(-1, keepdim=True)  # last breakpoint index crossed
+
+    rank = torch.empty_like(order).scatter_(-1, order, torch.arange(order.shape[-1], device=order.device)
+                                            .expand_as(order).contiguous())
+    crossed = (rank <= best).view(*cascade.shape, n_levels).sum(-1)
+    return (start + crossed) % n_levels
+
+
+def fixed(cascade: torch.Tensor, bits: int) -> torch.Tensor:
+    """Every phase pi/2 (the paper's Fixed baseline); needs b >= 2."""
+    if bits < 2:
+        raise ValueError(f"bits={bits} is invalid for the fixed controller: allowed bits >= 2 (pi/2 in the set)")
+    return torch.full(cascade.shape, 2**bits // 4, dtype=torch.long, device=cascade.device)
+
+
+def random(cascade: torch.Tensor, bits: int, generator: torch.Generator | None = None) -> torch.Tensor:
+    """Each phase uniform over the 2^b levels (the paper's Random baseline)."""
+    return torch.randint(2**bits, cascade.shape, generator=generator, device=cascade.device)
+
+
+def continuous_bound(h_direct: torch.Tensor, cascade: torch.Tensor) -> torch.Tensor:
+    """Amplitude |h0| + sum_m |c_m| of continuous phase alignment: an upper bound on every controller."""
+    return h_direct.abs() + cascade.abs().sum(-1)
+
+
+def configure(controller: str, h_direct: torch.Tensor, cascade: torch.Tensor, bits: int,
+              iters: int, generator: torch.Generator | None) -> torch.Tensor:
+    """Reflection coefficients (..., M) chosen by the named controller; zeros for ``off`` (no RIS)."""
+    if controller == "off":
+        return torch.zeros_like(cascade)
+    if controller == "ao":
+        levels = ao(h_direct, cascade, bits, iters, generator)
+    elif controller == "optimal":
+        levels = optimal(h_direct, cascade, bits)
+    elif controller == "fixed":
+        levels = fixed(cascade, bits)
+    elif controller == "random":
+        levels = random(cascade, bits, generator)
+    else:
+        raise ValueError(f"phase={controller!r} is invalid: allowed ao, optimal, fixed, random, off")
+    return phase_shifts(levels, bits)

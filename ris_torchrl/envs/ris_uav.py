@@ -1,0 +1,206 @@
+"""The RIS-assisted UAV charging and data-collection system as a batched TorchRL environment."""
+
+from __future__ import annotations
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from torchrl.data import Binary, Bounded, Categorical, Composite, Unbounded
+from torchrl.envs import EnvBase
+
+from . import channels, phases
+from .config import SystemConfig
+from .energy import harvested_power, propulsion_power
+
+PARAMS_PER_DEVICE = 3  # (a_x, a_y, delta)
+
+
+class RISUAVEnv(EnvBase):
+    """A batch of RIS-UAV systems stepped together with tensor operations (spec sections 2-4).
+
+    Action: ``("action", "discrete")`` the scheduled IoTD n in [0, N) and ``("action", "params")``
+    the N concatenated blocks (a_x [m], a_y [m], delta [s]); block k sits at [3k, 3k + 3) and only
+    the scheduled device's block is used. Observation (Eq. 23): UAV position / area, AoI / T,
+    energy / E_max. Raw ``uav_position`` (m), ``aoi``, ``energy`` (J) and the slot metrics
+    ``uav_energy`` (J), ``aoi_mean``, ``uploaded``, ``clipped`` are in every step's output.
+    Episodes are truncated after T slots.
+    """
+
+    batch_locked = True
+
+    def __init__(self, config: SystemConfig | None = None, *, batch_size=(), device="cpu",
+                 seed: int | None = None):
+        super().__init__(device=device, batch_size=torch.Size(batch_size))
+        self.config = config if config is not None else SystemConfig()
+        self._generator = torch.Generator(device=self.device)
+        self._generator.seed() if seed is None else self._generator.manual_seed(seed)
+        cfg = self.config
+        self._area = torch.tensor([cfg.x_max, cfg.y_max], device=self.device)
+        self.ris_positions = torch.tensor(cfg.ris_positions, dtype=torch.get_default_dtype(), device=self.device)
+        fixed_layout = self._layout(torch.Generator().manual_seed(cfg.layout_seed), ())
+        self.device_positions = fixed_layout.expand(*self.batch_size, cfg.n_devices, 2).clone()
+        self._make_specs()
+
+    # --- specs ------------------------------------------------------------------------------
+    def _make_specs(self) -> None:
+        cfg, shape, dev = self.config, self.batch_size, self.device
+        n = cfg.n_devices
+        low = torch.tensor([-cfg.a_max, -cfg.a_max, 0.0], device=dev).repeat(n)
+        high = torch.tensor([cfg.a_max, cfg.a_max, cfg.t_d], device=dev).repeat(n)
+        self.action_spec = Composite(
+            action=Composite(
+                discrete=Categorical(n, shape=shape, device=dev),
+                params=Bounded(low.expand(*shape, -1), high.expand(*shape, -1), shape=(*shape, 3 * n),
+                               device=dev),
+                shape=shape, device=dev),
+            shape=shape, device=dev)
+        aoi_high = (cfg.n_slots + 1.0) / cfg.n_slots
+        obs_high = torch.cat([torch.ones(2), torch.full((n,), aoi_high), torch.ones(n)]).to(dev)
+        scalar = dict(shape=shape, device=dev)
+        self.observation_spec = Composite(
+            observation=Bounded(0.0, obs_high.expand(*shape, -1), shape=(*shape, 2 + 2 * n), device=dev),
+            uav_position=Bounded(0.0, self._area.expand(*shape, -1), shape=(*shape, 2), device=dev),
+            aoi=Bounded(1.0, cfg.n_slots + 1.0, shape=(*shape, n), device=dev),
+            energy=Bounded(0.0, cfg.e_max, shape=(*shape, n), device=dev),
+            slot=Bounded(0, cfg.n_slots, dtype=torch.int64, **scalar),
+            uav_energy=Unbounded(**scalar),
+            aoi_mean=Unbounded(**scalar),
+            uploaded=Binary(shape=shape, dtype=torch.bool, device=dev),
+            clipped=Binary(shape=shape, dtype=torch.bool, device=dev),
+            shape=shape, device=dev)
+        self.reward_spec = Unbounded(shape=(*shape, 1), device=dev)
+        flag = lambda: Categorical(2, shape=(*shape, 1), dtype=torch.bool, device=dev)  # noqa: E731
+        self.done_spec = Composite(done=flag(), terminated=flag(), truncated=flag(), shape=shape, device=dev)
+
+    # --- state ------------------------------------------------------------------------------
+    def _layout(self, generator: torch.Generator, shape) -> torch.Tensor:
+        """Device positions (*shape, N, 2), m: the configured list or independent uniform layouts."""
+        cfg = self.config
+        if cfg.device_positions is not None:
+            positions = torch.tensor(cfg.device_positions, dtype=torch.get_default_dtype())
+        else:
+            positions = torch.rand(*shape, cfg.n_devices, 2, generator=generator,
+                                   device=generator.device) * self._area.to(generator.device)
+        return positions.to(self.device).expand(*shape, cfg.n_devices, 2).clone()
+
+    def _set_seed(self, seed: int | None) -> None:
+        self._generator.seed() if seed is None else self._generator.manual_seed(seed)
+
+    def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
+        cfg, shape, dev = self.config, self.batch_size, self.device
+        if cfg.resample_layout:
+            self.device_positions = self._blend(tensordict, self._layout(self._generator, shape),
+                                                self.device_positions)
+        if cfg.random_start:
+            start = torch.rand(*shape, 2, generator=self._generator, device=dev) * self._area
+        else:
+            start = torch.tensor(cfg.uav_start, dtype=torch.get_default_dtype(), device=dev).expand(*shape, 2)
+        fresh = TensorDict(
+            uav_position=start.clone(),
+            aoi=torch.ones(*shape, cfg.n_devices, device=dev),
+            energy=torch.full((*shape, cfg.n_devices), cfg.e_init * cfg.e_max, device=dev),
+            slot=torch.zeros(shape, dtype=torch.int64, device=dev),
+            uav_energy=torch.zeros(shape, device=dev),
+            aoi_mean=torch.ones(shape, device=dev),
+            uploaded=torch.zeros(shape, dtype=torch.bool, device=dev),
+            clipped=torch.zeros(shape, dtype=torch.bool, device=dev),
+            batch_size=shape, device=dev)
+        if tensordict is not None and "_reset" in tensordict.keys() and "uav_position" in tensordict.keys():
+            fresh = fresh.apply(lambda new, old: self._blend(tensordict, new, old),
+                                tensordict.select(*fresh.keys()))
+        fresh["observation"] = self._observe(fresh["uav_position"], fresh["aoi"], fresh["energy"])
+        fresh["done"] = torch.zeros(*shape, 1, dtype=torch.bool, device=dev)
+        fresh["terminated"] = fresh["done"].clone()
+        fresh["truncated"] = fresh["done"].clone()
+        return fresh
+
+    def _blend(self, tensordict, new, old):
+        """``new`` where the batch entry is being reset (``_reset``), ``old`` elsewhere."""
+        if tensordict is None or "_reset" not in tensordict.keys():
+            return new
+        mask = tensordict["_reset"].reshape(self.batch_size)
+        return torch.where(mask.view(*mask.shape, *(1,) * (new.dim() - mask.dim())), new, old)
+
+    def _observe(self, position, aoi, energy) -> torch.Tensor:
+        cfg = self.config
+        return torch.cat([position / self._area, aoi / cfg.n_slots, energy / cfg.e_max], dim=-1)
+
+    # --- dynamics (spec section 4) ---------------------------------------------------------------
+    def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
+        cfg, gen, dev = self.config, self._generator, self.device
+        shape, n = self.batch_size, cfg.n_devices
+        scheduled = tensordict["action", "discrete"].reshape(shape).long()
+        blocks = tensordict["action", "params"].reshape(*shape, n, PARAMS_PER_DEVICE)
+        block = blocks.gather(-2, scheduled[..., None, None].expand(*shape, 1, PARAMS_PER_DEVICE)).squeeze(-2)
+        move = block[..., :2].clamp(-cfg.a_max, cfg.a_max)
+        delta = block[..., 2].clamp(0.0, cfg.t_d) * cfg.harvesting
+        position, aoi, energy = tensordict["uav_position"], tensordict["aoi"], tensordict["energy"]
+
+        # 1. move, clip to the area, propulsion energy of the move flown (Eq. 13)
+        target = position + move
+        new_position = torch.minimum(target.clamp_min(0.0), self._area)
+        clipped = (target != new_position).any(-1)
+        speed = torch.linalg.vector_norm(new_position - position, dim=-1) / cfg.t_d
+        propulsion = propulsion_power(speed, cfg) * cfg.t_d
+
+        # channels at the new position, one block-fading realisation for the whole slot
+        gain = self._gains(new_position, scheduled)  # (..., N)
+        sched_mask = torch.nn.functional.one_hot(scheduled, n).bool()
+        gain_scheduled = gain.gather(-1, scheduled[..., None]).squeeze(-1)
+
+        # 2.-3. charge all devices (Eq. 8 / Remark 3) into their buffers (Eq. 11)
+        harvested = delta[..., None] * harvested_power(cfg.p_u * gain, cfg)
+        charging = cfg.p_u * delta  # Eq. (12)
+        available = torch.clamp_max(energy + harvested, cfg.e_max)
+
+        # 4. upload of the scheduled device (Eq. 16)
+        upload_time = cfg.t_d - delta
+        needed = upload_time * cfg.p_d
+        paper = cfg.energy_accounting == "paper"
+        budget = (energy if paper else available).gather(-1, scheduled[..., None]).squeeze(-1)
+        transmits = budget >= needed
+        bits = upload_time * cfg.bandwidth * torch.log2(1.0 + cfg.p_d * gain_scheduled / cfg.sigma2)
+        uploaded = transmits & (bits >= cfg.z_min) & (upload_time > 0)
+        spent = 0.0 if paper else sched_mask * (needed * transmits)[..., None]
+        new_energy = (available - spent).clamp_min(0.0)
+        new_aoi = torch.where(sched_mask & uploaded[..., None], torch.ones_like(aoi), aoi + 1.0)
+
+        # 5. reward, Eq. (25) with the corrections of spec section 4
+        uav_energy = propulsion + charging
+        if cfg.aoi_reward == "mean":
+            aoi_reward = -new_aoi.mean(-1)
+        else:
+            aoi_reward = (aoi - new_aoi).sum(-1)
+        reward = aoi_reward - uav_energy / cfg.omega + cfg.r1 * clipped
+
+        slot = tensordict["slot"] + 1
+        truncated = (slot >= cfg.n_slots)[..., None]
+        return TensorDict(
+            observation=self._observe(new_position, new_aoi, new_energy),
+            uav_position=new_position, aoi=new_aoi, energy=new_energy, slot=slot,
+            uav_energy=uav_energy, aoi_mean=new_aoi.mean(-1), uploaded=uploaded, clipped=clipped,
+            reward=reward[..., None], done=truncated.clone(), truncated=truncated,
+            terminated=torch.zeros_like(truncated), batch_size=shape, device=dev)
+
+    def position_of(self, scheduled: torch.Tensor) -> torch.Tensor:
+        """Horizontal position (..., 2), m, of the device indexed by ``scheduled`` (...)."""
+        index = scheduled[..., None, None].expand(*scheduled.shape, 1, 2)
+        return self.device_positions.gather(-2, index).squeeze(-2)
+
+    def _gains(self, position: torch.Tensor, scheduled: torch.Tensor) -> torch.Tensor:
+        """Effective gains G_n (..., N) of all devices under the phases chosen for ``scheduled``."""
+        cfg, gen, dev, shape = self.config, self._generator, self.device, self.batch_size
+        n, m = cfg.n_devices, cfg.n_elements
+        uav = channels.with_height(position, cfg.h_u)
+        devices = channels.with_height(self.device_positions, 0.0)
+        h_direct = channels.direct_channel(channels.distance(uav[..., None, :], devices),
+                                           channels.complex_normal((*shape, n), gen, dev), cfg)
+        ris = channels.serving_ris(channels.with_height(self.position_of(scheduled), 0.0), self.ris_positions)
+        h_ur = channels.uav_ris_channel(uav, ris, cfg)
+        h_rd = channels.ris_device_channel(ris, devices, channels.complex_normal((*shape, n, m), gen, dev), cfg)
+        cascade = channels.cascade_coefficients(h_rd, h_ur)
+        pick = scheduled[..., None]
+        reflection = phases.configure(
+            cfg.phase, h_direct.gather(-1, pick).squeeze(-1),
+            cascade.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2),
+            cfg.bits, cfg.ao_iters, gen)
+        return channels.effective_gain(h_direct, cascade, reflection[..., None, :])

@@ -1,0 +1,32 @@
+"""TensorDict modules of P-DQN, MP-DQN and P-DDPG for hybrid (discrete + parameter) actions."""
+
+from .exploration import HybridEGreedyModule
+from .factory import make_pddpg_modules, make_pdqn_modules, PDDPGModules, PDQNModules
+from .layout import from_unit, hybrid_action_spec, HybridActionLayout, param_bounds, to_unit
+from .networks import (
+    Argmax,
+    BoundedMLP,
+    MultiPassQNet,
+    ParamQNet,
+    PDDPGActorNet,
+    StateActionQNet,
+)
+
+__all__ = [
+    "Argmax",
+    "BoundedMLP",
+    "HybridActionLayout",
+    "HybridEGreedyModule",
+    "MultiPassQNet",
+    "PDDPGActorNet",
+    "PDDPGModules",
+    "PDQNModules",
+    "ParamQNet",
+    "StateActionQNet",
+    "from_unit",
+    "hybrid_action_spec",
+    "make_pddpg_modules",
+    "make_pdqn_modules",
+    "param_bounds",
+    "to_unit",
+]

@@ -1,0 +1,83 @@
+"""The P-DQN loss (Xiong et al. 2018), also used by MP-DQN with the multi-pass critic."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.utils import NestedKey
+
+from .hybrid_actor_critic import HybridActorCriticLoss
+
+
+class PDQNLoss(HybridActorCriticLoss):
+    """P-DQN value and actor losses.
+
+    * Value loss (Eq. 34): ``(Q(s, k, x) - y)^2`` for the stored action (k, x), with
+      ``y = r + gamma (1 - terminated) max_k Q'(s', k, x'(s'))`` from the target actor and
+      critic, weighted by the ``priority_weight`` entry when a prioritised buffer provides it.
+      |y - Q| is written to the ``priority`` key (in place) for
+      ``TensorDictPrioritizedReplayBuffer.update_tensordict_priority``. Moves the critic only.
+    * Actor loss (Eq. 35): ``-sum_k Q(s, k, x(s))`` through a frozen critic. Moves the actor only.
+      With ``inverting_gradients=True`` the gradient with respect to x(s) is first scaled by the
+      room left to the bounds (Hausknecht & Stone 2016); the reported value stays -sum_k Q.
+
+    The critic may be the joint P-DQN critic or the multi-pass one: both map (observation,
+    params) to K values. Build the networks with :func:`ris_torchrl.modules.make_pdqn_modules`;
+    the critic must read the actor's output key. Set the discount with
+    ``loss.make_value_estimator(gamma=...)`` and update the targets with TorchRL's
+    ``SoftUpdate`` or ``HardUpdate``.
+
+    Args:
+        actor_network: parameter actor, observation -> all parameters.
+        critic_network: critic, observation and parameters -> ``action_value`` (K values).
+
+    Keyword Args:
+        loss_function: ``"l2"``, ``"l1"`` or ``"smooth_l1"`` for the value loss.
+        delay_actor, delay_critic: keep target copies of the actor / critic.
+        inverting_gradients: bound-aware actor gradients (needs the factory's actor).
+        reduction: ``"mean"``, ``"sum"`` or ``"none"``.
+        use_prioritized_weights: ``"auto"`` uses ``priority_weight`` when present.
+    """
+
+    @dataclass
+    class _AcceptedKeys:
+        """Tensordict keys configurable through ``set_keys``.
+
+        Attributes:
+            action_discrete: the stored discrete action index. Defaults to ``("action", "discrete")``.
+            action_value: the critic's output, K values. Defaults to ``"action_value"``.
+            priority: where |TD error| is written. Defaults to ``"td_error"``.
+            priority_weight: importance weights of a prioritised sample. Defaults to ``"priority_weight"``.
+            reward, done, terminated: read under ``"next"``; ``terminated`` cuts the bootstrap.
+        """
+
+        action_discrete: NestedKey = ("action", "discrete")
+        action_value: NestedKey = "action_value"
+        priority: NestedKey = "td_error"
+        priority_weight: NestedKey = "priority_weight"
+        reward: NestedKey = "reward"
+        done: NestedKey = "done"
+        terminated: NestedKey = "terminated"
+
+    tensor_keys: _AcceptedKeys
+    default_keys = _AcceptedKeys
+
+    @property
+    def _critic_value_key(self) -> NestedKey:
+        return self.tensor_keys.action_value
+
+    @property
+    def _stored_action_keys(self) -> list[NestedKey]:
+        return [self.tensor_keys.action_discrete]
+
+    def _chosen_value(self, values: torch.Tensor, tensordict: TensorDictBase) -> torch.Tensor:
+        action = tensordict.get(self.tensor_keys.action_discrete).reshape(values.shape[:-1])
+        return values.gather(-1, action.unsqueeze(-1).long()).squeeze(-1)
+
+    def _greedy_value(self, values: torch.Tensor) -> torch.Tensor:
+        return values.max(-1).values
+
+    def _actor_objective(self, values: torch.Tensor) -> torch.Tensor:
+        return values.sum(-1)

@@ -1,0 +1,5 @@
+"""Non-learning policies: Random, Fixed and Greedy (spec section 5)."""
+
+from .heuristics import FixedPolicy, GreedyPolicy, RandomPolicy
+
+__all__ = ["FixedPolicy", "GreedyPolicy", "RandomPolicy"]

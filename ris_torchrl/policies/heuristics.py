@@ -1,0 +1,152 @@
+"""Non-learning policies of the RIS-UAV system (spec section 5), batched TensorDict modules.
+
+Each reads the raw state keys of :class:`~ris_torchrl.envs.RISUAVEnv` and writes the full hybrid
+action ``("action", "discrete")`` and ``("action", "params")``. The parameters of the
+scheduled device's block are set; the other blocks are zero.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModuleBase
+
+from ..envs.channels import distance, path_gain, serving_ris, with_height
+from ..envs.energy import max_endurance_speed
+from ..envs.ris_uav import PARAMS_PER_DEVICE, RISUAVEnv
+
+ACTION_KEYS = [("action", "discrete"), ("action", "params")]
+
+
+class _HeuristicPolicy(TensorDictModuleBase):
+    """Shared plumbing: write a scheduled device, its move (m) and charging time (s)."""
+
+    out_keys = ACTION_KEYS
+
+    def __init__(self, env: RISUAVEnv):
+        super().__init__()
+        self.config = env.config
+        self.env = env
+
+    def _write(self, tensordict: TensorDictBase, scheduled, move, delta) -> TensorDictBase:
+        n = self.config.n_devices
+        block = torch.cat([move, delta[..., None]], -1)
+        params = torch.zeros(*scheduled.shape, n, PARAMS_PER_DEVICE, device=move.device)
+        params.scatter_(-2, scheduled[..., None, None].expand(*scheduled.shape, 1, PARAMS_PER_DEVICE),
+                        block[..., None, :])
+        tensordict["action", "discrete"] = scheduled
+        tensordict["action", "params"] = params.flatten(-2)
+        return tensordict
+
+
+class RandomPolicy(_HeuristicPolicy):
+    """Uniform device, move and charging time (the paper's Random method, with phase ``random``)."""
+
+    in_keys = ["uav_position"]
+
+    def __init__(self, env: RISUAVEnv, seed: int | None = None):
+        super().__init__(env)
+        self.generator = torch.Generator(device=env.device)
+        self.generator.seed() if seed is None else self.generator.manual_seed(seed)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        cfg, shape = self.config, tensordict["uav_position"].shape[:-1]
+        dev = tensordict.device
+        scheduled = torch.randint(cfg.n_devices, shape, generator=self.generator, device=dev)
+        move = (torch.rand(*shape, 2, generator=self.generator, device=dev) * 2 - 1) * cfg.a_max
+        delta = torch.rand(shape, generator=self.generator, device=dev) * cfg.t_d
+        return self._write(tensordict, scheduled, move, delta)
+
+
+class FixedPolicy(_HeuristicPolicy):
+    """The paper's Fixed method: back and forth along the area's diagonal at the maximum-endurance
+    speed of the propulsion model (Eq. 13), charging time ``charge_time`` s, round-robin schedule.
+
+    The target at slot t is the point v t along the diagonal from (0, 0), folded back at the far
+    corner; the move is the step to the next target (clipped to a_max per axis).
+    """
+
+    in_keys = ["uav_position", "slot"]
+
+    def __init__(self, env: RISUAVEnv, charge_time: float = 0.5):
+        super().__init__(env)
+        cfg = self.config
+        if not 0 <= charge_time <= cfg.t_d:
+            raise ValueError(f"charge_time={charge_time} is invalid: allowed [0, t_d={cfg.t_d}]")
+        self.charge_time = charge_time
+        self.speed = max_endurance_speed(cfg)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        cfg = self.config
+        position, slot = tensordict["uav_position"], tensordict["slot"]
+        length = math.hypot(cfg.x_max, cfg.y_max)
+        travelled = (slot + 1).to(position.dtype) * self.speed * cfg.t_d
+        along = length - (travelled % (2 * length) - length).abs()  # triangle wave in [0, length]
+        target = along[..., None] * torch.tensor([cfg.x_max, cfg.y_max], device=position.device) / length
+        move = (target - position).clamp(-cfg.a_max, cfg.a_max)
+        scheduled = slot % cfg.n_devices
+        delta = torch.full(slot.shape, self.charge_time, device=position.device)
+        return self._write(tensordict, scheduled, move, delta)
+
+
+class GreedyPolicy(_HeuristicPolicy):
+    """Fly to where the oldest device can upload, schedule whoever can, charge the rest of the slot.
+
+    From the mean channel (path loss only, phases aligned) at a position, a device needs
+    tau_n = ``margin`` Z_min / rate_n seconds and tau_n P_D joules to upload; it can upload
+    there if tau_n <= t_d and its buffer holds that energy. The target is the device of largest
+    AoI that can upload from directly above it (any device if none can); the UAV flies toward
+    the target, or toward the serving RIS when the target can upload from above the RIS and the
+    RIS is nearer. The device of largest AoI that can upload from the new position is scheduled
+    with delta = t_d - tau_n; if there is none, the UAV charges for the whole slot.
+    """
+
+    in_keys = ["uav_position", "aoi", "energy"]
+
+    def __init__(self, env: RISUAVEnv, margin: float = 2.0):
+        super().__init__(env)
+        if not margin >= 1.0:
+            raise ValueError(f"margin={margin} is invalid: allowed >= 1")
+        self.margin = margin
+
+    def _upload_time(self, position: torch.Tensor) -> torch.Tensor:
+        """tau_n (..., P, N), s, each device needs to upload Z_min bits to a UAV at each of the
+        points ``position`` (..., P, 2)."""
+        cfg, env = self.config, self.env
+        uav = with_height(position, cfg.h_u)[..., None, :]
+        devices = with_height(env.device_positions, 0.0)[..., None, :, :]
+        amplitude = path_gain(distance(uav, devices), cfg.k1, cfg).sqrt()
+        if cfg.phase != "off":
+            ris = serving_ris(devices, env.ris_positions)
+            reflected = path_gain(distance(uav, ris), cfg.k2, cfg) * path_gain(distance(devices, ris), cfg.k3, cfg)
+            amplitude = amplitude + cfg.n_elements * reflected.sqrt()
+        rate = cfg.bandwidth * torch.log2(1.0 + cfg.p_d * amplitude.square() / cfg.sigma2)
+        return self.margin * cfg.z_min / rate
+
+    def _can_upload(self, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
+        return (upload_time <= self.config.t_d) & (energy >= upload_time * self.config.p_d)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        cfg, env = self.config, self.env
+        position, aoi, energy = tensordict["uav_position"], tensordict["aoi"], tensordict["energy"]
+        unavailable = torch.full_like(aoi, -1.0)
+        overhead = self._upload_time(env.device_positions).diagonal(dim1=-2, dim2=-1)
+        ready = self._can_upload(overhead, energy)
+        target = torch.where(ready | ~ready.any(-1, keepdim=True), aoi, unavailable).argmax(-1)
+        device = env.position_of(target)
+        waypoint = device
+        if cfg.phase != "off":
+            ris = serving_ris(with_height(device, 0.0), env.ris_positions)[..., :2]
+            from_ris = self._can_upload(self._upload_time(ris[..., None, :])[..., 0, :], energy)
+            from_ris = from_ris.gather(-1, target[..., None]).squeeze(-1)
+            nearer = distance(ris, position) < distance(device, position)
+            waypoint = torch.where((from_ris & nearer)[..., None], ris, device)
+        move = (waypoint - position).clamp(-cfg.a_max, cfg.a_max)
+        upload_time = self._upload_time((position + move)[..., None, :])[..., 0, :]
+        can_upload = self._can_upload(upload_time, energy)
+        scheduled = torch.where(can_upload.any(-1), torch.where(can_upload, aoi, unavailable).argmax(-1), target)
+        tau = upload_time.gather(-1, scheduled[..., None]).squeeze(-1)
+        delta = torch.where(can_upload.any(-1), cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
+        return self._write(tensordict, scheduled, move, delta)

@@ -1,0 +1,71 @@
+"""Channels (Eqs. 1-7): mean gains against alpha_0 d^-k and the UPA steering vector."""
+
+import math
+
+import pytest
+import torch
+
+from ris_torchrl import SystemConfig
+from ris_torchrl.envs import channels
+
+CFG = SystemConfig()
+SAMPLES = 200_000
+
+
+def test_direct_link_mean_gain_is_path_loss():
+    d = torch.full((SAMPLES,), 50.0)
+    gen = torch.Generator().manual_seed(0)
+    h = channels.direct_channel(d, channels.complex_normal((SAMPLES,), gen, "cpu"), CFG)
+    expected = 1e-3 * 50.0 ** -3.5
+    assert h.abs().square().mean().item() == pytest.approx(expected, rel=0.02)
+
+
+def test_uav_ris_link_is_deterministic_los_with_path_loss_per_element():
+    uav = torch.tensor([230.0, 160.0, 10.0])
+    ris = torch.tensor(CFG.ris_positions[0])
+    h = channels.uav_ris_channel(uav, ris, CFG)
+    d = torch.linalg.vector_norm(uav - ris).item()
+    assert h.shape == (64,)
+    assert torch.allclose(h.abs().square(), torch.full((64,), 1e-3 * d ** -2.0), rtol=1e-5)
+
+
+def test_ris_device_link_mean_gain_per_element():
+    ris = torch.tensor([200.0, 200.0, 20.0])
+    devices = torch.tensor([[[100.0, 250.0, 0.0]]]).expand(SAMPLES // 64, 1, 3)
+    gen = torch.Generator().manual_seed(1)
+    nlos = channels.complex_normal((SAMPLES // 64, 1, 64), gen, "cpu")
+    h = channels.ris_device_channel(ris, devices, nlos, CFG)
+    d = math.dist([200, 200, 20], [100, 250, 0])
+    assert h.abs().square().mean().item() == pytest.approx(1e-3 * d ** -2.2, rel=0.02)
+
+
+def test_steering_vector_unit_modulus_and_phase_progression():
+    u = torch.tensor([0.3, -0.5])
+    a = channels.steering_vector(u, 8, 8, 0.5).view(8, 8)
+    assert torch.allclose(a.abs(), torch.ones(8, 8))
+    along_rows = a[1:, :] / a[:-1, :]
+    along_cols = a[:, 1:] / a[:, :-1]
+    assert torch.allclose(along_rows, torch.polar(torch.tensor(1.0), torch.tensor(-math.pi * 0.3)).expand(7, 8), atol=1e-5)
+    assert torch.allclose(along_cols, torch.polar(torch.tensor(1.0), torch.tensor(math.pi * 0.5)).expand(8, 7), atol=1e-5)
+    assert a[0, 0].item() == pytest.approx(1.0)
+
+
+def test_cascade_equals_matrix_form():
+    gen = torch.Generator().manual_seed(2)
+    h_rd = channels.complex_normal((1, 16), gen, "cpu")
+    h_ur = channels.complex_normal((16,), gen, "cpu")
+    phi = channels.phase_shifts(torch.randint(4, (16,), generator=gen), 2)
+    matrix = (h_rd[0] @ torch.diag(phi) @ h_ur)
+    via_coefficients = (channels.cascade_coefficients(h_rd, h_ur) * phi).sum(-1)[0]
+    assert torch.allclose(matrix, via_coefficients, atol=1e-5)
+
+
+def test_distance_is_clamped_at_reference():
+    a = torch.tensor([1.0, 1.0, 0.0])
+    assert channels.distance(a, a).item() == 1.0
+
+
+def test_serving_ris_is_nearest():
+    ris = torch.tensor([[0.0, 0.0, 20.0], [400.0, 400.0, 20.0]])
+    points = torch.tensor([[10.0, 10.0, 0.0], [390.0, 300.0, 0.0]])
+    assert torch.equal(channels.serving_ris(points, ris), ris)

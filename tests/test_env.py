@@ -1,0 +1,207 @@
+"""RISUAVEnv: specs, seeding, partial resets and the slot rules of spec section 4 on hand-built cases."""
+
+import pytest
+import torch
+from torchrl.envs.utils import check_env_specs
+
+from ris_torchrl import RISUAVEnv, SystemConfig
+from ris_torchrl.envs.energy import propulsion_power
+
+DEVICES = [[10.0, 0.0], [300.0, 300.0]]
+
+
+def small_config(**changes):
+    base = dict(n_devices=2, device_positions=DEVICES, n_slots=5, e_max=1e-6, z_min=1e5, omega=10.0)
+    return SystemConfig(**{**base, **changes})
+
+
+def hand_env(gain, **changes):
+    """An env whose effective gains G_n are the given constants (the channel draw is bypassed)."""
+    env = RISUAVEnv(small_config(**changes), seed=0)
+    env._gains = lambda position, scheduled: torch.as_tensor(gain, dtype=torch.float32)
+    return env
+
+
+def act(env, state, device, a_x=0.0, a_y=0.0, delta=0.0):
+    params = torch.zeros(3 * env.config.n_devices)
+    params[3 * device: 3 * device + 3] = torch.tensor([a_x, a_y, delta])
+    state["action", "discrete"] = torch.tensor(device)
+    state["action", "params"] = params
+    return env.step(state)["next"]
+
+
+# SNR 1: 1 bit/s/Hz, 5e5 bits in 0.5 s; harvests 0.5 * 0.7 * 1e-7 = 3.5e-8 J in 0.5 s
+STRONG = 1.0 * 1e-13 / 1e-6
+WEAK = 0.01 * 1e-13 / 1e-6
+
+
+@pytest.mark.parametrize("batch_size", [(), (8,)])
+def test_specs(batch_size):
+    check_env_specs(RISUAVEnv(batch_size=batch_size, seed=0))
+
+
+def test_action_layout():
+    env = RISUAVEnv(batch_size=(4,), seed=0)
+    assert env.action_keys == [("action", "discrete"), ("action", "params")]
+    params = env.action_spec["action", "params"]
+    assert params.shape == (4, 30)
+    assert torch.equal(params.space.low[0, 3:6], torch.tensor([-20.0, -20.0, 0.0]))
+    assert torch.equal(params.space.high[0, 27:30], torch.tensor([20.0, 20.0, 1.0]))
+    assert env.observation_spec["observation"].shape == (4, 22)
+
+
+def test_same_seed_same_trajectory_and_other_seed_differs():
+    def run(seed):
+        env = RISUAVEnv(batch_size=(3,), seed=seed)
+        torch.manual_seed(123)  # the random actions come from the global generator
+        return env.rollout(20)
+
+    a, b, c = run(5), run(5), run(6)
+    assert torch.equal(a["next", "reward"], b["next", "reward"])
+    assert torch.equal(a["next", "energy"], b["next", "energy"])
+    assert not torch.equal(a["next", "energy"], c["next", "energy"])  # harvest depends on fading
+
+
+def test_truncation_after_n_slots():
+    env = RISUAVEnv(small_config(), batch_size=(2,), seed=0)
+    rollout = env.rollout(100, break_when_any_done=True)
+    assert rollout.shape == (2, 5)
+    assert rollout["next", "truncated"][:, -1].all() and not rollout["next", "truncated"][:, :-1].any()
+    assert not rollout["next", "terminated"].any()
+
+
+def test_upload_with_energy_and_rate_resets_aoi_and_spends_energy():
+    env = hand_env([STRONG, WEAK])
+    state = env.reset()
+    state["aoi"] = torch.tensor([4.0, 7.0])
+    out = act(env, state, device=0, delta=0.5)
+    harvested = 0.5 * 0.7 * 1.0 * torch.tensor([STRONG, WEAK])
+    assert out["uploaded"].item()
+    assert torch.equal(out["aoi"], torch.tensor([1.0, 8.0]))
+    expected = (torch.tensor(1e-6) + harvested).clamp_max(1e-6) - torch.tensor([0.5e-6, 0.0])
+    assert torch.allclose(out["energy"], expected, rtol=1e-6)
+
+
+def test_upload_without_enough_energy_fails_and_keeps_energy():
+    env = hand_env([STRONG, WEAK], e_init=0.1)  # 1e-7 J, an upload of 0.5 s needs 5e-7 J
+    state = env.reset()
+    out = act(env, state, device=0, delta=0.5)
+    harvested = 0.5 * 0.7 * STRONG
+    assert not out["uploaded"].item()
+    assert out["aoi"][0].item() == 2.0
+    assert out["energy"][0].item() == pytest.approx(1e-7 + harvested, rel=1e-6)
+
+
+def test_upload_without_enough_rate_spends_energy_but_ages():
+    env = hand_env([WEAK, WEAK])
+    state = env.reset()
+    out = act(env, state, device=1, delta=0.5)
+    assert not out["uploaded"].item()
+    assert torch.equal(out["aoi"], torch.tensor([2.0, 2.0]))
+    # the buffer is capped at E_max before the upload spends (t_d - delta) P_D = 5e-7 J
+    assert out["energy"][1].item() == pytest.approx(1e-6 - 5e-7, rel=1e-5)
+    assert out["energy"][0].item() == pytest.approx(1e-6, rel=1e-6)
+
+
+def test_paper_accounting_checks_pre_harvest_buffer_and_never_spends():
+    gain = [STRONG * 200, WEAK]  # harvests 0.5 * 0.7 * 2e-5 = 7e-6 J in 0.5 s: fills the buffer
+    corrected = act(*(lambda e: (e, e.reset()))(hand_env(gain, e_init=0.2)), device=0, delta=0.5)
+    paper = act(*(lambda e: (e, e.reset()))(hand_env(gain, e_init=0.2, energy_accounting="paper")),
+                device=0, delta=0.5)
+    assert corrected["uploaded"].item() and not paper["uploaded"].item()
+    assert corrected["energy"][0].item() == pytest.approx(1e-6 - 5e-7, rel=1e-5)
+    assert paper["energy"][0].item() == pytest.approx(1e-6, rel=1e-6)
+    rich = hand_env([STRONG, WEAK], energy_accounting="paper")
+    out = act(rich, rich.reset(), device=0, delta=0.5)
+    assert out["uploaded"].item() and out["energy"][0].item() == pytest.approx(1e-6)
+
+
+def test_clipped_move_is_penalised_and_only_the_flown_move_costs():
+    env = hand_env([WEAK, WEAK])
+    state = env.reset()  # UAV at (0, 0)
+    out = act(env, state, device=1, a_x=-5.0, a_y=3.0, delta=0.0)
+    assert torch.equal(out["uav_position"], torch.tensor([0.0, 3.0]))
+    assert out["clipped"].item()
+    flown = float(propulsion_power(3.0, env.config))
+    assert out["uav_energy"].item() == pytest.approx(flown, rel=1e-6)
+    expected = -2.0 - flown / 10.0 - 10.0  # mean AoI after the slot, energy / omega, penalty r1
+    assert out["reward"].item() == pytest.approx(expected, rel=1e-6)
+
+
+def test_actions_outside_bounds_are_clamped():
+    env = hand_env([WEAK, WEAK])
+    out = act(env, env.reset(), device=1, a_x=50.0, a_y=0.0, delta=3.0)
+    assert out["uav_position"][0].item() == 20.0
+    assert out["uav_energy"].item() == pytest.approx(float(propulsion_power(20.0, env.config)) + 1.0, rel=1e-6)
+
+
+def test_delta_aoi_reward_and_charging_energy():
+    env = hand_env([STRONG, WEAK], aoi_reward="delta")
+    state = env.reset()
+    state["aoi"] = torch.tensor([4.0, 7.0])
+    out = act(env, state, device=0, delta=0.25)
+    charging = 1.0 * 0.25
+    flown = float(propulsion_power(0.0, env.config))
+    assert out["uav_energy"].item() == pytest.approx(flown + charging, rel=1e-6)
+    assert out["reward"].item() == pytest.approx((4 - 1) + (7 - 8) - (flown + charging) / 10.0, rel=1e-6)
+
+
+def test_no_harvesting_forces_zero_charging():
+    env = hand_env([STRONG, STRONG], harvesting=False, e_init=0.5)
+    out = act(env, env.reset(), device=1, delta=0.8)
+    assert out["uav_energy"].item() == pytest.approx(float(propulsion_power(0.0, env.config)), rel=1e-6)
+    assert out["energy"][0].item() == pytest.approx(0.5e-6, rel=1e-6)
+    assert out["energy"][1].item() == pytest.approx(0.5e-6 - 1e-6 * 1.0, abs=1e-12) or not out["uploaded"]
+
+
+def test_whole_slot_charging_never_uploads():
+    env = hand_env([STRONG, STRONG], z_min=0.0)
+    out = act(env, env.reset(), device=0, delta=1.0)
+    assert not out["uploaded"].item()
+
+
+def test_partial_reset_only_resets_masked_envs():
+    env = RISUAVEnv(small_config(), batch_size=(3,), seed=0)
+    state = env.reset()
+    for _ in range(3):
+        state = env.step(env.rand_action(state))["next"]
+    state["_reset"] = torch.tensor([[True], [False], [True]])
+    fresh = env.reset(state)
+    assert torch.equal(fresh["slot"], torch.tensor([0, 3, 0]))
+    assert torch.equal(fresh["aoi"][1], state["aoi"][1])
+    assert torch.equal(fresh["aoi"][0], torch.ones(2))
+
+
+def test_resampled_layouts_differ_between_envs_and_episodes():
+    env = RISUAVEnv(SystemConfig(resample_layout=True), batch_size=(2,), seed=0)
+    env.reset()
+    first = env.device_positions.clone()
+    assert not torch.equal(first[0], first[1])
+    env.reset()
+    assert not torch.equal(first, env.device_positions)
+
+
+def test_fixed_layout_is_shared_by_the_batch():
+    env = RISUAVEnv(batch_size=(4,), seed=0)
+    assert torch.equal(env.device_positions[0], env.device_positions[3])
+
+
+def test_random_start_inside_area():
+    env = RISUAVEnv(SystemConfig(random_start=True), batch_size=(64,), seed=0)
+    start = env.reset()["uav_position"]
+    assert start.min() >= 0 and start.max() <= 400 and start.std() > 50
+
+
+def test_two_ris_nearest_serves():
+    cfg = SystemConfig(ris_positions=[[50.0, 50.0, 20.0], [350.0, 350.0, 20.0]], phase="optimal")
+    env = RISUAVEnv(cfg, batch_size=(16,), seed=0)
+    rollout = env.rollout(10)
+    assert torch.isfinite(rollout["next", "reward"]).all()
+
+
+def test_observation_is_normalised_state():
+    env = RISUAVEnv(batch_size=(2,), seed=0)
+    out = env.rollout(7)["next"][:, -1]
+    cfg = env.config
+    expected = torch.cat([out["uav_position"] / 400.0, out["aoi"] / cfg.n_slots, out["energy"] / cfg.e_max], -1)
+    assert torch.allclose(out["observation"], expected)

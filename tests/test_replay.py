@@ -1,0 +1,68 @@
+"""Replay buffers: PER through TorchRL, priorities from the loss, beta annealing."""
+
+import pytest
+import torch
+from torchrl.data import TensorDictPrioritizedReplayBuffer, TensorDictReplayBuffer
+from torchrl.objectives import SoftUpdate
+
+from hybrid_tasks import make_specs, random_transitions
+from ris_torchrl.modules import make_pdqn_modules
+from ris_torchrl.objectives import PDQNLoss
+from ris_torchrl.replay import BetaAnnealer, make_replay_buffer
+
+SPECS = make_specs((2, 2))
+
+
+def test_buffer_kinds_and_sampled_keys():
+    uniform = make_replay_buffer(50, 8, prioritized=False)
+    assert type(uniform) is TensorDictReplayBuffer
+    buffer = make_replay_buffer(50, 8, alpha=0.7, beta=0.5)
+    assert isinstance(buffer, TensorDictPrioritizedReplayBuffer)
+    buffer.extend(random_transitions(*SPECS, 20))
+    batch = buffer.sample()
+    assert batch.shape == (8,) and "index" in batch.keys() and "priority_weight" in batch.keys()
+
+
+@pytest.mark.parametrize("kwargs", [dict(capacity=0), dict(alpha=-1.0), dict(beta=2.0), dict(eps=0.0)])
+def test_bad_arguments_raise(kwargs):
+    with pytest.raises(ValueError):
+        make_replay_buffer(**({"capacity": 10, "batch_size": 4} | kwargs))
+
+
+def test_loss_updates_priorities_to_td_error_plus_eps():
+    torch.manual_seed(0)
+    alpha, eps = 0.6, 1e-3
+    buffer = make_replay_buffer(64, 16, alpha=alpha, eps=eps)
+    buffer.extend(random_transitions(*SPECS, 64))
+    modules = make_pdqn_modules(*SPECS, actor_hidden_sizes=(8,), critic_hidden_sizes=(8,))
+    loss = PDQNLoss(modules.actor, modules.critic)
+    SoftUpdate(loss, tau=0.1)
+    batch = buffer.sample()
+    index = batch["index"]
+    before = torch.as_tensor(buffer.sampler._sum_tree[index])  # the sampler's p^alpha
+    loss(batch)
+    buffer.update_tensordict_priority(batch)
+    after = torch.as_tensor(buffer.sampler._sum_tree[index])
+    assert not torch.allclose(after, before)
+    expected = (batch["td_error"].double() + eps) ** alpha
+    torch.testing.assert_close(after.double(), expected, rtol=1e-5, atol=1e-6)
+
+
+def test_high_priority_transitions_are_sampled_more():
+    buffer = make_replay_buffer(10, 2000, alpha=1.0)
+    buffer.extend(random_transitions(*SPECS, 10))
+    buffer.update_priority(torch.arange(10), torch.tensor([9.0] + [1.0] * 9))
+    counts = torch.bincount(buffer.sample()["index"], minlength=10) / 2000
+    assert counts[0] == pytest.approx(0.5, abs=0.05)
+
+
+def test_beta_annealer_reaches_one_and_stays():
+    buffer = make_replay_buffer(10, 4, beta=0.4)
+    annealer = BetaAnnealer(buffer, total_steps=10)
+    assert annealer.step(5) == pytest.approx(0.7) and buffer.sampler.beta == pytest.approx(0.7)
+    annealer.step(100)
+    assert annealer.beta == 1.0
+    with pytest.raises(ValueError, match="prioritised"):
+        BetaAnnealer(make_replay_buffer(10, 4, prioritized=False), total_steps=10)
+    with pytest.raises(ValueError, match="total_steps"):
+        BetaAnnealer(buffer, total_steps=0)

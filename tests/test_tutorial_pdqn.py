@@ -1,0 +1,28 @@
+"""Runs the P-DQN tutorial in a short form so that it cannot rot."""
+
+import math
+import runpy
+from pathlib import Path
+
+import pytest
+import torch
+
+TUTORIAL = Path(__file__).parents[1] / "docs" / "tutorials" / "pdqn_custom_env.py"
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.mark.parametrize("multipass", [False, True])
+def test_tutorial_runs(multipass):
+    tutorial = runpy.run_path(str(TUTORIAL))
+    result = tutorial["main"](
+        320, multipass=multipass, learning_starts=160, updates_per_batch=4, eval_episodes=1
+    )
+    assert result["updates"] == (320 - 160) // 32 * 4 + 4
+    assert math.isfinite(result["eval_return"])
