@@ -5,7 +5,7 @@ import torch
 from tensordict import TensorDict
 from tensordict.nn import TensorDictSequential
 from torchrl.collectors import Collector
-from torchrl.envs.utils import ExplorationType, set_exploration_type
+from torchrl.envs.utils import check_env_specs, ExplorationType, set_exploration_type
 from torchrl.objectives import SoftUpdate
 
 from hybrid_tasks import HybridBandit
@@ -47,13 +47,14 @@ def train(agent: str, seed: int = 0):
     )
     actor_optimizer = torch.optim.Adam(loss.actor_network_params.values(True, True), lr=1e-3)
     critic_optimizer = torch.optim.Adam(loss.critic_network_params.values(True, True), lr=1e-3)
-    buffer = make_replay_buffer(10_000, 128)
+    buffer = make_replay_buffer(10_000, 128, generator=torch.Generator().manual_seed(seed))
     beta = BetaAnnealer(buffer, total_steps=FRAMES // NUM_ENVS * UPDATES_PER_BATCH)
     collector = Collector(
         env,
         TensorDictSequential(modules.policy, exploration),
         frames_per_batch=NUM_ENVS,
         total_frames=FRAMES,
+        auto_register_policy_transforms=False,
     )
     for data in collector:
         buffer.extend(data.reshape(-1))
@@ -84,6 +85,20 @@ def fractions_of_optimum(env, policy, n=2048):
     random = env.reward(contexts, torch.randint(len(env.param_sizes), (n,)), random_params)
     optimum = env.optimal_reward(contexts).mean()
     return (greedy.mean() / optimum).item(), (random.mean() / optimum).item()
+
+
+def test_bandit_optimum_is_attained_by_the_analytic_action():
+    env = HybridBandit(8)
+    check_env_specs(env)
+    contexts = env.sample_contexts(256)
+    best_unit = 0.6 * contexts @ env.target_directions.T
+    best_params = env.low + (best_unit + 1) * (env.high - env.low) / 2
+    best_discrete = env.base_values(contexts).argmax(-1)
+    optimum = env.optimal_reward(contexts)
+    torch.testing.assert_close(env.reward(contexts, best_discrete, best_params), optimum)
+    other = (best_discrete + 1) % len(env.param_sizes)
+    assert (env.reward(contexts, other, best_params) <= optimum).all()
+    assert (env.reward(contexts, best_discrete, best_params + 0.1) < optimum).all()
 
 
 @pytest.mark.parametrize("agent", ["pdqn", "mpdqn"])

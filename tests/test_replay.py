@@ -66,3 +66,16 @@ def test_beta_annealer_reaches_one_and_stays():
         BetaAnnealer(make_replay_buffer(10, 4, prioritized=False), total_steps=10)
     with pytest.raises(ValueError, match="total_steps"):
         BetaAnnealer(buffer, total_steps=0)
+
+
+@pytest.mark.parametrize("prioritized", [False, True])
+def test_seeded_generator_makes_sampling_reproducible(prioritized):
+    data = random_transitions(*SPECS, 40)
+    samples = []
+    for _ in range(2):
+        buffer = make_replay_buffer(
+            40, 16, prioritized=prioritized, generator=torch.Generator().manual_seed(1)
+        )
+        buffer.extend(data)
+        samples.append(buffer.sample()["index"])
+    assert torch.equal(*samples)

@@ -18,11 +18,8 @@ def one_thread():
     torch.set_num_threads(threads)
 
 
-@pytest.mark.parametrize("multipass", [False, True])
-def test_tutorial_runs(multipass):
+def test_tutorial_runs():
     tutorial = runpy.run_path(str(TUTORIAL))
-    result = tutorial["main"](
-        320, multipass=multipass, learning_starts=160, updates_per_batch=4, eval_episodes=1
-    )
-    assert result["updates"] == (320 - 160) // 32 * 4 + 4
+    result = tutorial["main"](320, learning_starts=160, updates_per_batch=4, eval_episodes=1)
+    assert result["updates"] == 6 * 4  # batches 5 to 10 of 32 frames, once 160 are stored
     assert math.isfinite(result["eval_return"])

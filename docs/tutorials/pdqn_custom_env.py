@@ -10,8 +10,9 @@ The recipe, in a plain TorchRL loop:
 4. optimise ``PDQNLoss`` with two optimisers, update the targets with ``SoftUpdate``, write the
    new priorities back and anneal beta with ``BetaAnnealer``.
 
-Run ``python docs/tutorials/pdqn_custom_env.py --frames 20000`` (about a minute on a laptop
-CPU); add ``--multipass`` for MP-DQN.
+Run ``python docs/tutorials/pdqn_custom_env.py --frames 20000`` (a few minutes on a CPU; the
+greedy return rises from about -1.3 for random actions to about 2); add ``--multipass`` for
+MP-DQN.
 """
 
 from __future__ import annotations
@@ -124,8 +125,11 @@ def main(
     target_updater = SoftUpdate(loss, tau=0.01)
     actor_optimizer = torch.optim.Adam(loss.actor_network_params.values(True, True), lr=1e-4)
     critic_optimizer = torch.optim.Adam(loss.critic_network_params.values(True, True), lr=1e-3)
-    buffer = make_replay_buffer(10_000, batch_size, prioritized=True, alpha=0.6, beta=0.4)
-    beta = BetaAnnealer(buffer, total_steps=max(1, total_frames // frames_per_batch * updates_per_batch))
+    buffer = make_replay_buffer(
+        10_000, batch_size, alpha=0.6, beta=0.4, generator=torch.Generator().manual_seed(seed)
+    )
+    total_updates = max(1, total_frames // frames_per_batch * updates_per_batch)
+    beta = BetaAnnealer(buffer, total_steps=total_updates)
     collector = Collector(
         env,
         TensorDictSequential(modules.policy, exploration),
@@ -133,8 +137,9 @@ def main(
         total_frames=total_frames,
         auto_register_policy_transforms=False,  # the policy needs no env transform
     )
-    updates = 0
+    frames = updates = 0
     for iteration, data in enumerate(collector):
+        frames += data.numel()
         buffer.extend(data)
         exploration.step(data.numel())
         if len(buffer) < learning_starts:
@@ -156,7 +161,7 @@ def main(
         if iteration % 50 == 0 and finished.any():
             episode_return = data["next", "episode_reward"][finished].mean().item()
             print(
-                f"frames {collector._frames:6d}  epsilon {exploration.eps.item():.2f}  "
+                f"frames {frames:6d}  epsilon {exploration.eps.item():.2f}  "
                 f"episode return {episode_return:6.2f}  loss {losses['loss_value'].item():.4f}"
             )
     collector.shutdown()

@@ -17,6 +17,7 @@ ENERGY_ACCOUNTINGS = ("corrected", "paper")
 AOI_REWARDS = ("mean", "delta")
 
 SPEED_OF_LIGHT = 299_792_458.0
+LARGEST = 1e30  # bound of every magnitude: the model runs in float32
 
 
 def dbm_to_watt(dbm: float) -> float:
@@ -167,13 +168,13 @@ class SystemConfig:
 
         def positive(name):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                fail(name, value, "a finite number > 0")
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 < value <= LARGEST):
+                fail(name, value, f"a number in (0, {LARGEST:g}]")
 
-        def integer_at_least(name, low):
+        def integer_in(name, low, high):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < low:
-                fail(name, value, f"an integer >= {low}")
+            if isinstance(value, bool) or not isinstance(value, int) or not low <= value <= high:
+                fail(name, value, f"an integer in [{low}, {high}]")
 
         def choice(name, options):
             value = getattr(self, name)
@@ -187,19 +188,18 @@ class SystemConfig:
             positive(name)
         for name in ("d0", "z", "z_min", "r_ud", "r_rd"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                fail(name, value, "a finite number >= 0")
-        for name, low in (("n_devices", 1), ("n_slots", 1), ("m_r", 1), ("m_c", 1),
-                          ("bits", 1), ("ao_iters", 1), ("layout_seed", 0)):
-            integer_at_least(name, low)
-        if self.bits > 8:
-            fail("bits", self.bits, "an integer in [1, 8]")
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 <= value <= LARGEST):
+                fail(name, value, f"a number in [0, {LARGEST:g}]")
+        for name, low, high in (("n_devices", 1, 4096), ("n_slots", 1, 10**6), ("m_r", 1, 256),
+                                ("m_c", 1, 256), ("bits", 1, 8), ("ao_iters", 1, 1000),
+                                ("layout_seed", 0, 2**63 - 1)):
+            integer_in(name, low, high)
         if not 0 < self.eta <= 1:
             fail("eta", self.eta, "(0, 1]")
         if not 0 <= self.e_init <= 1:
             fail("e_init", self.e_init, "[0, 1] (a fraction of e_max)")
-        if not (isinstance(self.r1, (int, float)) and math.isfinite(self.r1) and self.r1 <= 0):
-            fail("r1", self.r1, "a finite number <= 0 (a penalty)")
+        if not (isinstance(self.r1, (int, float)) and -LARGEST <= self.r1 <= 0):
+            fail("r1", self.r1, f"a number in [-{LARGEST:g}, 0] (a penalty)")
         choice("phase", PHASE_CONTROLLERS)
         if self.phase == "fixed" and self.bits < 2:
             fail("bits", self.bits, "an integer >= 2 with phase='fixed' (pi/2 must be a level)")

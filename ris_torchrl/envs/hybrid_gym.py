@@ -16,7 +16,9 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
-_SUPPORTED_ACTIONS = "Tuple(Discrete(K), Tuple(Box(p_1), ..., Box(p_K))) or Tuple(Discrete(K), Box(P))"
+_SUPPORTED_ACTIONS = (
+    "Tuple(Discrete(K), Tuple(Box(p_1), ..., Box(p_K))) or Tuple(Discrete(K), Box(P))"
+)
 _SUPPORTED_OBSERVATIONS = "Box, Discrete, or a Tuple of those (nested Tuples allowed)"
 
 
@@ -75,7 +77,9 @@ class HybridGymEnv(EnvBase):
     ):
         env = gym.make(env_or_id, **make_kwargs) if isinstance(env_or_id, str) else env_or_id
         if not isinstance(env, gym.Env):
-            raise ValueError(f"env_or_id must be a gymnasium.Env or an id, got {type(env).__name__}.")
+            raise ValueError(
+                f"env_or_id must be a gymnasium.Env or an id, got {type(env).__name__}."
+            )
         super().__init__(device=device, batch_size=())
         self._env = env
         low, high = self._parse_action_space(env.action_space, param_sizes)
@@ -133,7 +137,7 @@ class HybridGymEnv(EnvBase):
                     f"discrete action (K={num_actions}); supported: {_SUPPORTED_ACTIONS}."
                 )
             if param_sizes is not None:
-                raise ValueError("param_sizes is read from the Boxes for a Tuple of Boxes; omit it.")
+                raise ValueError("param_sizes comes from the Boxes of a Tuple of Boxes; omit it.")
             bounds = [_finite_box_bounds(box) for box in boxes]
             low = np.concatenate([box_low for box_low, _ in bounds])
             high = np.concatenate([box_high for _, box_high in bounds])
@@ -175,7 +179,7 @@ class HybridGymEnv(EnvBase):
         return TensorDict(
             observation=self._observation(observation),
             reward=torch.tensor([float(reward)], device=self.device),
-            **{name: torch.tensor([bool(value)], device=self.device) for name, value in flags.items()},
+            **{name: torch.tensor([bool(flag)], device=self.device) for name, flag in flags.items()},
             device=self.device,
         )
 

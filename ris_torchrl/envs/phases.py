@@ -24,25 +24,27 @@ def ao(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int, iters: int = 5,
 
     Each sweep visits the elements in order and gives each the best of its 2^b levels with the
     others fixed; stops after ``iters`` sweeps or when a sweep changes no element anywhere.
-    Cost O(iters M 2^b).
+    With the rest r of the sum fixed, abs(r + c_m e^{j phi})^2 = abs(r)^2 + abs(c_m)^2 + 2 Re(conj(r) c_m e^{j phi}),
+    so the best level is the one nearest arg(r) - arg(c_m). Cost O(iters M).
     """
     n_levels = 2**bits
-    levels = torch.randint(n_levels, cascade.shape, generator=generator, device=cascade.device)
-    options = cascade[..., None] * _levels(bits, cascade.device)  # (..., M, L)
-    chosen = options.gather(-1, levels[..., None]).squeeze(-1)  # (..., M)
-    total = h_direct + chosen.sum(-1)
+    step = 2.0 * math.pi / n_levels
+    unit = _levels(bits, cascade.device)
+    levels = list(torch.randint(n_levels, cascade.shape, generator=generator, device=cascade.device).unbind(-1))
+    coefficients, angles = list(cascade.unbind(-1)), list(torch.angle(cascade).unbind(-1))
+    chosen = [c * unit[level] for c, level in zip(coefficients, levels)]
+    total = h_direct + torch.stack(chosen, -1).sum(-1)
     for _ in range(iters):
         changed = torch.zeros((), dtype=torch.bool, device=cascade.device)
-        for m in range(cascade.shape[-1]):
-            rest = total - chosen[..., m]
-            best = (rest[..., None] + options[..., m, :]).abs().argmax(-1)
-            changed |= (best != levels[..., m]).any()
-            levels[..., m] = best
-            chosen[..., m] = options[..., m, :].gather(-1, best[..., None]).squeeze(-1)
-            total = rest + chosen[..., m]
+        for m, (c, angle) in enumerate(zip(coefficients, angles)):
+            rest = total - chosen[m]
+            best = torch.round((torch.angle(rest) - angle) / step).long() % n_levels
+            changed |= (best != levels[m]).any()
+            levels[m], chosen[m] = best, c * unit[best]
+            total = rest + chosen[m]
         if not changed:
             break
-    return levels
+    return torch.stack(levels, -1)
 
 
 def optimal(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.Tensor:

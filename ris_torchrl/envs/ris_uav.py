@@ -31,8 +31,8 @@ class RISUAVEnv(EnvBase):
                  seed: int | None = None):
         super().__init__(device=device, batch_size=torch.Size(batch_size))
         self.config = config if config is not None else SystemConfig()
-        self._generator = torch.Generator(device=self.device)
-        self._generator.seed() if seed is None else self._generator.manual_seed(seed)
+        self.generator = torch.Generator(device=self.device)
+        self.generator.seed() if seed is None else self.generator.manual_seed(seed)
         cfg = self.config
         self._area = torch.tensor([cfg.x_max, cfg.y_max], device=self.device)
         self.ris_positions = torch.tensor(cfg.ris_positions, dtype=torch.get_default_dtype(), device=self.device)
@@ -83,15 +83,15 @@ class RISUAVEnv(EnvBase):
         return positions.to(self.device).expand(*shape, cfg.n_devices, 2).clone()
 
     def _set_seed(self, seed: int | None) -> None:
-        self._generator.seed() if seed is None else self._generator.manual_seed(seed)
+        self.generator.seed() if seed is None else self.generator.manual_seed(seed)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         cfg, shape, dev = self.config, self.batch_size, self.device
         if cfg.resample_layout:
-            self.device_positions = self._blend(tensordict, self._layout(self._generator, shape),
+            self.device_positions = self._blend(tensordict, self._layout(self.generator, shape),
                                                 self.device_positions)
         if cfg.random_start:
-            start = torch.rand(*shape, 2, generator=self._generator, device=dev) * self._area
+            start = torch.rand(*shape, 2, generator=self.generator, device=dev) * self._area
         else:
             start = torch.tensor(cfg.uav_start, dtype=torch.get_default_dtype(), device=dev).expand(*shape, 2)
         fresh = TensorDict(
@@ -126,7 +126,7 @@ class RISUAVEnv(EnvBase):
 
     # --- dynamics (spec section 4) ---------------------------------------------------------------
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        cfg, gen, dev = self.config, self._generator, self.device
+        cfg, gen, dev = self.config, self.generator, self.device
         shape, n = self.batch_size, cfg.n_devices
         scheduled = tensordict["action", "discrete"].reshape(shape).long()
         blocks = tensordict["action", "params"].reshape(*shape, n, PARAMS_PER_DEVICE)
@@ -188,7 +188,7 @@ class RISUAVEnv(EnvBase):
 
     def _gains(self, position: torch.Tensor, scheduled: torch.Tensor) -> torch.Tensor:
         """Effective gains G_n (..., N) of all devices under the phases chosen for ``scheduled``."""
-        cfg, gen, dev, shape = self.config, self._generator, self.device, self.batch_size
+        cfg, gen, dev, shape = self.config, self.generator, self.device, self.batch_size
         n, m = cfg.n_devices, cfg.n_elements
         uav = channels.with_height(position, cfg.h_u)
         devices = channels.with_height(self.device_positions, 0.0)

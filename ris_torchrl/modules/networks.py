@@ -79,7 +79,8 @@ class ParamQNet(nn.Module):
         activation: type[nn.Module] = nn.ReLU,
     ):
         super().__init__()
-        self.net = _mlp(in_features + layout.num_params, layout.num_actions, hidden_sizes, activation)
+        in_features += layout.num_params
+        self.net = _mlp(in_features, layout.num_actions, hidden_sizes, activation)
         self.register_buffer("low", layout.low.clone())
         self.register_buffer("high", layout.high.clone())
 
@@ -106,7 +107,7 @@ class MultiPassQNet(ParamQNet):
 
 
 class StateActionQNet(nn.Module):
-    """P-DDPG critic Q(s, scores, x): state, discrete scores and all parameters in, one value out."""
+    """P-DDPG critic Q(s, scores, x): state, K scores and all parameters in, one value out."""
 
     def __init__(
         self,

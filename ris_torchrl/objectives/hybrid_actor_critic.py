@@ -7,12 +7,7 @@ from tensordict import TensorDict, TensorDictBase, TensorDictParams
 from tensordict.nn import dispatch, TensorDictModule
 from tensordict.utils import NestedKey, unravel_key
 from torchrl.objectives.common import LossModule
-from torchrl.objectives.utils import (
-    _cache_values,
-    dispatch_value_estimator,
-    distance_loss,
-    ValueEstimators,
-)
+from torchrl.objectives.utils import dispatch_value_estimator, distance_loss, ValueEstimators
 
 from .inverting_gradients import invert_gradients
 
@@ -149,11 +144,6 @@ class HybridActorCriticLoss(LossModule):
         )
         return self
 
-    @property
-    @_cache_values
-    def _cached_detached_critic_params(self):
-        return self.critic_network_params.detach()
-
     # --- the losses -----------------------------------------------------------------------
     @dispatch
     def forward(self, tensordict: TensorDictBase) -> TensorDict:
@@ -197,9 +187,8 @@ class HybridActorCriticLoss(LossModule):
         if self.inverting_gradients:
             leaves = [action.detach().requires_grad_() for action in actions]
             td_copy.update(dict(zip(self.actor_network.out_keys, leaves)))
-        with self._cached_detached_critic_params.to_module(
-            self.critic_network, preserve_module_state=False
-        ):
+        frozen_critic_params = self.critic_network_params.detach()
+        with frozen_critic_params.to_module(self.critic_network, preserve_module_state=False):
             self.critic_network(td_copy)
         objective = self._actor_objective(td_copy.get(self._critic_value_key))
         if self.inverting_gradients:

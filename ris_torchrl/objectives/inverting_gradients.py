@@ -15,4 +15,5 @@ def invert_gradients(
     saturating there.
     """
     width = high - low
-    return torch.where(ascent > 0, ascent * (high - action) / width, ascent * (action - low) / width)
+    room = torch.where(ascent > 0, high - action, action - low)
+    return ascent * room / width

@@ -18,8 +18,9 @@ class PDDPGLoss(HybridActorCriticLoss):
     (scores, parameters) vector. Value loss: ``(Q(s, a) - y)^2`` with
     ``y = r + gamma (1 - terminated) Q'(s', mu'(s'))``, importance-weighted when
     ``priority_weight`` is present, |y - Q| written to the ``priority`` key; moves the critic
-    only. Actor loss: ``-Q(s, mu(s))`` through a frozen critic, optionally with inverting
-    gradients on scores (bounds [-1, 1]) and parameters; moves the actor only.
+    only. Actor loss: ``-Q(s, mu(s))`` through a frozen critic (importance-weighted too),
+    optionally with inverting gradients on scores (bounds [-1, 1]) and parameters; moves the
+    actor only.
 
     Build the networks with :func:`ris_torchrl.modules.make_pddpg_modules`. Arguments as in
     :class:`PDQNLoss`.
@@ -32,7 +33,8 @@ class PDDPGLoss(HybridActorCriticLoss):
         Attributes:
             state_action_value: the critic's output. Defaults to ``"state_action_value"``.
             priority: where |TD error| is written. Defaults to ``"td_error"``.
-            priority_weight: importance weights of a prioritised sample. Defaults to ``"priority_weight"``.
+            priority_weight: importance weights of a prioritised sample.
+                Defaults to ``"priority_weight"``.
             reward, done, terminated: read under ``"next"``; ``terminated`` cuts the bootstrap.
         """
 

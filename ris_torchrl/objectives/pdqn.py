@@ -19,7 +19,8 @@ class PDQNLoss(HybridActorCriticLoss):
       critic, weighted by the ``priority_weight`` entry when a prioritised buffer provides it.
       |y - Q| is written to the ``priority`` key (in place) for
       ``TensorDictPrioritizedReplayBuffer.update_tensordict_priority``. Moves the critic only.
-    * Actor loss (Eq. 35): ``-sum_k Q(s, k, x(s))`` through a frozen critic. Moves the actor only.
+    * Actor loss (Eq. 35): ``-sum_k Q(s, k, x(s))`` through a frozen critic, importance-weighted
+      like the value loss (as TorchRL's ``DDPGLoss``). Moves the actor only.
       With ``inverting_gradients=True`` the gradient with respect to x(s) is first scaled by the
       room left to the bounds (Hausknecht & Stone 2016); the reported value stays -sum_k Q.
 
@@ -46,10 +47,12 @@ class PDQNLoss(HybridActorCriticLoss):
         """Tensordict keys configurable through ``set_keys``.
 
         Attributes:
-            action_discrete: the stored discrete action index. Defaults to ``("action", "discrete")``.
+            action_discrete: the stored discrete action index.
+                Defaults to ``("action", "discrete")``.
             action_value: the critic's output, K values. Defaults to ``"action_value"``.
             priority: where |TD error| is written. Defaults to ``"td_error"``.
-            priority_weight: importance weights of a prioritised sample. Defaults to ``"priority_weight"``.
+            priority_weight: importance weights of a prioritised sample.
+                Defaults to ``"priority_weight"``.
             reward, done, terminated: read under ``"next"``; ``terminated`` cuts the bootstrap.
         """
 

@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import torch
-from torchrl.data import LazyTensorStorage, TensorDictPrioritizedReplayBuffer, TensorDictReplayBuffer
+from torchrl.data import (
+    LazyTensorStorage,
+    TensorDictPrioritizedReplayBuffer,
+    TensorDictReplayBuffer,
+)
 from torchrl.data.replay_buffers.samplers import PrioritizedSampler
 
 
@@ -17,6 +21,7 @@ def make_replay_buffer(
     eps: float = 1e-6,
     priority_key: str = "td_error",
     device: torch.device | str = "cpu",
+    generator: torch.Generator | None = None,
 ) -> TensorDictReplayBuffer:
     """A replay buffer of ``capacity`` transitions sampling batches of ``batch_size``.
 
@@ -25,13 +30,15 @@ def make_replay_buffer(
     is drawn with probability p_i^alpha / sum_j p_j^alpha (Eq. 32) and carries the importance
     weight ``priority_weight`` = (N P(i))^-beta / max_j (N P(j))^-beta (Eq. 33). New transitions
     get the largest priority seen so far. Anneal beta to 1 with :class:`BetaAnnealer`.
-    Otherwise it samples uniformly. Both store tensordicts in a ``LazyTensorStorage``.
+    Otherwise it samples uniformly. Both store tensordicts in a ``LazyTensorStorage`` on
+    ``device``. Pass a seeded ``generator`` for reproducible sampling: without one the
+    prioritised sampler draws from numpy's global generator on CPU.
     """
     if capacity < 1 or batch_size < 1:
         raise ValueError(f"capacity and batch_size must be >= 1, got {capacity} and {batch_size}.")
     storage = LazyTensorStorage(capacity, device=device)
     if not prioritized:
-        return TensorDictReplayBuffer(storage=storage, batch_size=batch_size)
+        return TensorDictReplayBuffer(storage=storage, batch_size=batch_size, generator=generator)
     if alpha < 0 or not 0 <= beta <= 1 or eps <= 0:
         raise ValueError(
             f"need alpha >= 0, 0 <= beta <= 1 and eps > 0, got {alpha=}, {beta=}, {eps=}."
@@ -43,6 +50,7 @@ def make_replay_buffer(
         priority_key=priority_key,
         storage=storage,
         batch_size=batch_size,
+        generator=generator,
     )
 
 
@@ -61,7 +69,9 @@ class BetaAnnealer:
         beta_end: float = 1.0,
     ):
         if not isinstance(buffer.sampler, PrioritizedSampler):
-            raise ValueError("BetaAnnealer needs a prioritised buffer (make_replay_buffer(prioritized=True)).")
+            raise ValueError(
+                "BetaAnnealer needs a prioritised buffer (make_replay_buffer(prioritized=True))."
+            )
         if total_steps < 1:
             raise ValueError(f"total_steps must be >= 1, got {total_steps}.")
         self.sampler = buffer.sampler

@@ -1,0 +1,7 @@
+# AO-PDQN: P-DQN alone (Xiong et al. 2018), uniform replay.
+defaults:
+  - ipdqn
+  - _self_
+name: pdqn
+population: 0
+prioritized: false

@@ -1,0 +1,2 @@
+backend: tensorboard
+project: ris-torchrl

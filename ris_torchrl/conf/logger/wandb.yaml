@@ -1,0 +1,3 @@
+backend: wandb
+project: ris-torchrl
+mode: offline

@@ -1,0 +1,263 @@
+"""``ris-train``: train one method on the RIS-UAV system, from config to results, top to bottom.
+
+    ris-train algo=ipdqn                 # the paper's AO-IPDQN
+    ris-train algo=pdqn trainer=smoke    # the whole pipeline in seconds
+
+The run directory receives ``config.yaml``, ``metrics.csv`` (one row per generation),
+``checkpoint.pt``, ``summary.json`` (final evaluation) and the plots ``convergence.png`` and
+``trajectory.png``.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+import sys
+import time
+from pathlib import Path
+
+import hydra
+import torch
+from hydra.core.config_store import ConfigStore
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDict
+from tensordict.nn import TensorDictSequential
+from torchrl.collectors import Collector
+from torchrl.record.loggers import get_logger
+from tqdm import tqdm
+
+from . import checkpoint
+from .agents import HEURISTICS, Agent, build_agent, update
+from .policies import RandomPolicy
+from .collectors import EvolutionaryCollector, actor_parameters
+from .envs import RISUAVEnv, SystemConfig
+from .evaluation import evaluate, save_trajectory
+from .plotting import plot_curves
+from .replay import BetaAnnealer, make_replay_buffer
+
+ConfigStore.instance().store(group="env", name="system", node=SystemConfig)
+
+TRANSITION_KEYS = ["observation", ("action", "discrete"), ("action", "params"), "action_scores",
+                   ("next", "observation"), ("next", "reward"), ("next", "done"), ("next", "terminated"),
+                   ("next", "truncated")]
+
+
+def system_config(cfg: DictConfig) -> SystemConfig:
+    """The validated SystemConfig of ``cfg.env`` (a ValueError names any bad field)."""
+    return SystemConfig(**OmegaConf.to_container(cfg.env, resolve=True))
+
+
+def heuristic_policy(name: str, seed: int):
+    """``env -> policy`` of a non-learning method."""
+    return lambda env: RandomPolicy(env, seed=seed) if name == "random" else HEURISTICS[name](env)
+
+
+def greedy_policy(agent: Agent, actor_params=None):
+    """``env -> policy``: the deterministic hybrid policy with the given actor parameters."""
+    actor = copy.deepcopy(agent.actor)
+    if actor_params is not None:
+        actor_params.to_module(actor.module)
+    return lambda env: TensorDictSequential(actor, *agent.policy.module[1:])
+
+
+def train(cfg: DictConfig, run_dir: str | Path) -> dict:
+    """Train (or, for a heuristic, evaluate) ``cfg.algo`` and write the run directory; returns the summary."""
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    system, algo, trainer = system_config(cfg), cfg.algo, cfg.trainer
+    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    torch.manual_seed(cfg.seed)
+
+    if algo.kind == "heuristic":
+        summary, rollout, env = evaluate(heuristic_policy(algo.name, cfg.seed), system,
+                                         trainer.eval_episodes, trainer.eval_seed)
+        history = [{"generation": 0, **{f"eval_{k}": v for k, v in summary.items()}}]
+        return finish(run_dir, algo.name, summary, rollout, env, history)
+
+    # --- environment, agent, replay buffer, collector --------------------------------------
+    population = algo.population
+    n_envs = population + 1 if population else trainer.envs
+    env = RISUAVEnv(system, batch_size=(n_envs,), device=cfg.device, seed=cfg.seed)
+    frames_per_generation = n_envs * system.n_slots
+    anneal_frames = int(trainer.explore_fraction * trainer.generations * frames_per_generation)
+    agent = build_agent(algo, env, anneal_frames)
+    buffer = make_replay_buffer(min(trainer.replay_capacity, trainer.generations * frames_per_generation),
+                                trainer.batch_size, prioritized=algo.prioritized, alpha=algo.alpha,
+                                beta=algo.beta, generator=torch.Generator().manual_seed(cfg.seed))
+    annealer = BetaAnnealer(buffer, trainer.generations * trainer.updates_per_generation) \
+        if algo.prioritized else None
+    exploring_policy = TensorDictSequential(agent.policy, agent.exploration)
+    if population:
+        individuals = [build_agent(algo, env, 1).actor.module for _ in range(population)]
+        collector = EvolutionaryCollector(env, agent.actor, agent.critic, individuals, exploration=agent.exploration,
+                                          mutation_rate=algo.mutation_rate, mutation_scale=algo.mutation_scale,
+                                          mutation_fraction=algo.mutation_fraction, seed=cfg.seed)
+    else:
+        collector = Collector(env, exploring_policy, frames_per_batch=frames_per_generation, total_frames=-1,
+                              reset_at_each_iter=True)
+
+    # --- resume ---------------------------------------------------------------------------------
+    start, history = 0, []
+    if cfg.resume:
+        state = checkpoint.load(cfg.resume)
+        agent.load_state_dict(state["agent"])
+        buffer.load_state_dict(state["buffer"])
+        if annealer is not None:
+            annealer.step(state["annealer_steps"])
+        if population:
+            collector.load_state_dict(state["collector"])
+        env.generator.set_state(state["env_generator"])
+        torch.set_rng_state(state["torch_rng"])
+        start, history = state["generation"], state["history"]
+
+    def best_actor():
+        """Parameters of the fittest actor of the last generation (the RL actor without a population)."""
+        return collector.best if population else actor_parameters(agent.actor.module)
+
+    def save_checkpoint(generation: int) -> None:
+        checkpoint.save_atomic({
+            "generation": generation, "history": history, "agent": agent.state_dict(),
+            "best_actor": best_actor().to_dict(),
+            "buffer": buffer.state_dict(), "annealer_steps": annealer.steps if annealer else 0,
+            "collector": collector.state_dict() if population else {},
+            "env_generator": env.generator.get_state(), "torch_rng": torch.get_rng_state(),
+        }, run_dir / checkpoint.CHECKPOINT_NAME)
+
+    logger = make_logger(cfg, run_dir)
+    progress = tqdm(range(start, trainer.generations), initial=start, total=trainer.generations,
+                    disable=not trainer.progress, desc=algo.name, dynamic_ncols=True)
+    batches = iter(collector)
+    try:
+        for generation in progress:
+            # --- collect one generation: every individual (or env) plays one episode ---------------
+            tic = time.perf_counter()
+            batch = next(batches)
+            buffer.extend(batch.select(*TRANSITION_KEYS, strict=False).reshape(-1))
+            fitness = batch["next", "reward"].sum(dim=(-2, -1)) if population else \
+                batch["next", "reward"].view(n_envs, -1).sum(-1)
+            agent.exploration.step(frames_per_generation)
+            rollout_s = time.perf_counter() - tic
+
+            # --- gradient updates of the RL actor and the critic (Eqs. 34-37) ------------------------
+            tic, losses = time.perf_counter(), []
+            if len(buffer) >= trainer.learning_starts:
+                for _ in range(trainer.updates_per_generation):
+                    sample = buffer.sample()
+                    losses.append(update(agent, sample, algo.grad_clip))
+                    if annealer is not None:
+                        buffer.update_tensordict_priority(sample)
+                        annealer.step()
+            update_s = time.perf_counter() - tic
+
+            row = {"generation": generation + 1, "frames": (generation + 1) * frames_per_generation,
+                   "best_fitness": fitness.max().item(), "mean_fitness": fitness.mean().item(),
+                   "train_aoi": batch["next", "aoi_mean"].mean().item(),
+                   "train_energy": batch["next", "uav_energy"].mean().item(),
+                   "epsilon": agent.exploration.eps.item(), "rollout_s": rollout_s, "update_s": update_s}
+            for name in ("loss_value", "loss_actor"):
+                row[name] = sum(loss[name] for loss in losses) / len(losses) if losses else float("nan")
+            if (generation + 1) % trainer.eval_every == 0 or generation + 1 == trainer.generations:
+                summary, _, _ = evaluate(greedy_policy(agent, best_actor()), system, trainer.eval_episodes, trainer.eval_seed)
+                row.update({f"eval_{k}": summary[k] for k in ("aoi", "energy_per_slot", "upload_rate", "return")})
+            history.append(row)
+            for key, value in row.items():
+                logger.log_scalar(key, value, step=generation + 1)
+            progress.set_postfix(best=f"{row['best_fitness']:.0f}", aoi=f"{row['train_aoi']:.1f}",
+                                 energy=f"{row['train_energy']:.0f}")
+            write_metrics(run_dir, history)
+            if (generation + 1) % trainer.checkpoint_every == 0:
+                save_checkpoint(generation + 1)
+    except KeyboardInterrupt:
+        save_checkpoint(len(history))
+        print(f"\ninterrupted: checkpoint written to {run_dir / checkpoint.CHECKPOINT_NAME}; "
+              f"continue with resume={run_dir}", file=sys.stderr)
+        raise
+    finally:
+        progress.close()
+    save_checkpoint(trainer.generations)
+    summary, rollout, eval_env = evaluate(greedy_policy(agent, best_actor()), system, trainer.eval_episodes, trainer.eval_seed)
+    return finish(run_dir, algo.name, summary, rollout, eval_env, history)
+
+
+def finish(run_dir: Path, name: str, summary: dict, rollout, env, history: list[dict]) -> dict:
+    """Write summary.json, metrics.csv and the plots of a finished run."""
+    summary = {"algo": name, **summary}
+    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    write_metrics(run_dir, history)
+    save_trajectory(rollout, env, run_dir / "trajectory.png", title=f"{name}: evaluation episode 0")
+    evaluated = [row for row in history if "eval_aoi" in row]
+    plot_curves([row["generation"] for row in evaluated],
+                {"evaluation return": [row["eval_return"] for row in evaluated],
+                 "evaluation average AoI": [row["eval_aoi"] for row in evaluated],
+                 "evaluation UAV energy per slot (J)": [row["eval_energy_per_slot"] for row in evaluated]},
+                run_dir / "convergence.png")
+    return summary
+
+
+def write_metrics(run_dir: Path, history: list[dict]) -> None:
+    """Rewrite metrics.csv from the whole history (columns: the union of the rows' keys)."""
+    columns = list(dict.fromkeys(key for row in history for key in row))
+    temporary = run_dir / ".metrics.csv.tmp"
+    with temporary.open("w", newline="") as stream:
+        writer = csv.DictWriter(stream, columns)
+        writer.writeheader()
+        writer.writerows(history)
+    temporary.replace(run_dir / "metrics.csv")
+
+
+def make_logger(cfg: DictConfig, run_dir: Path):
+    """A TorchRL logger: CSV (default), TensorBoard or W&B, writing under the run directory."""
+    backend = cfg.logger.backend
+    kwargs = {"project": cfg.logger.project, "mode": cfg.logger.get("mode", "offline")} if backend == "wandb" else {}
+    return get_logger(backend, logger_name=str(run_dir / "logs"), experiment_name=cfg.algo.name, **kwargs)
+
+
+def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
+    """For ``resume=<run dir>``: the original run's config and directory; else the Hydra run dir."""
+    if not cfg.resume:
+        return cfg, Path(HydraConfig.get().runtime.output_dir)
+    run_dir = checkpoint.find_checkpoint(cfg.resume).parent
+    original = OmegaConf.load(run_dir / "config.yaml")
+    original.resume = str(run_dir)
+    return original, run_dir
+
+
+@hydra.main(config_path="conf", config_name="config", version_base=None)
+def main(cfg: DictConfig) -> None:
+    cfg, run_dir = resolve_resume(cfg)
+    try:
+        summary = train(cfg, run_dir)
+    except ValueError as error:  # a bad parameter: say which, without a traceback
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2)
+    print(json.dumps({k: summary[k] for k in ("algo", "aoi", "energy_per_slot", "upload_rate", "return")}, indent=2))
+    print(f"run directory: {run_dir}")
+
+
+def eval_main(argv: list[str] | None = None) -> None:
+    """``ris-eval <run dir or checkpoint>``: re-evaluate a trained policy with the run's protocol;
+    writes summary.json, trajectory.png and convergence.png into ``<run dir>/eval``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=eval_main.__doc__.splitlines()[0])
+    parser.add_argument("path", help="a run directory or its checkpoint.pt")
+    parser.add_argument("--episodes", type=int, default=None, help="evaluation episodes (default: the run's)")
+    args = parser.parse_args(argv)
+    state = checkpoint.load(args.path)
+    run_dir = checkpoint.find_checkpoint(args.path).parent
+    cfg = OmegaConf.load(run_dir / "config.yaml")
+    system, algo, trainer = system_config(cfg), cfg.algo, cfg.trainer
+    env = RISUAVEnv(system, batch_size=(1,))
+    agent = build_agent(algo, env, 1)
+    agent.load_state_dict(state["agent"])
+    actor = TensorDict(state["best_actor"], batch_size=[])
+    episodes = args.episodes or trainer.eval_episodes
+    summary, rollout, eval_env = evaluate(greedy_policy(agent, actor), system, episodes, trainer.eval_seed)
+    summary = finish(run_dir / "eval", algo.name, summary, rollout, eval_env, state["history"])
+    print(json.dumps(summary, indent=2))
+
+
+if __name__ == "__main__":
+    main()
