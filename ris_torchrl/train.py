@@ -13,7 +13,9 @@ from __future__ import annotations
 import copy
 import csv
 import json
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -35,7 +37,7 @@ from .collectors import EvolutionaryCollector, actor_parameters
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate, save_trajectory
 from .plotting import plot_curves
-from .replay import BetaAnnealer, make_replay_buffer
+from .replay import BetaAnnealer, buffer_state_dict, load_buffer_state_dict, make_replay_buffer
 
 ConfigStore.instance().store(group="env", name="system", node=SystemConfig)
 
@@ -103,7 +105,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     if cfg.resume:
         state = checkpoint.load(cfg.resume)
         agent.load_state_dict(state["agent"])
-        buffer.load_state_dict(state["buffer"])
+        load_buffer_state_dict(buffer, state["buffer"])
         if annealer is not None:
             annealer.step(state["annealer_steps"])
         if population:
@@ -120,12 +122,13 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         checkpoint.save_atomic({
             "generation": generation, "history": history, "agent": agent.state_dict(),
             "best_actor": best_actor().to_dict(),
-            "buffer": buffer.state_dict(), "annealer_steps": annealer.steps if annealer else 0,
+            "buffer": buffer_state_dict(buffer), "annealer_steps": annealer.steps if annealer else 0,
             "collector": collector.state_dict() if population else {},
             "env_generator": env.generator.get_state(), "torch_rng": torch.get_rng_state(),
         }, run_dir / checkpoint.CHECKPOINT_NAME)
 
     logger = make_logger(cfg, run_dir)
+    interrupted = install_interrupt_flag()
     progress = tqdm(range(start, trainer.generations), initial=start, total=trainer.generations,
                     disable=not trainer.progress, desc=algo.name, dynamic_ncols=True)
     batches = iter(collector)
@@ -167,18 +170,33 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             progress.set_postfix(best=f"{row['best_fitness']:.0f}", aoi=f"{row['train_aoi']:.1f}",
                                  energy=f"{row['train_energy']:.0f}")
             write_metrics(run_dir, history)
-            if (generation + 1) % trainer.checkpoint_every == 0:
+            if (generation + 1) % trainer.checkpoint_every == 0 or interrupted.is_set():
                 save_checkpoint(generation + 1)
-    except KeyboardInterrupt:
-        save_checkpoint(len(history))
-        print(f"\ninterrupted: checkpoint written to {run_dir / checkpoint.CHECKPOINT_NAME}; "
-              f"continue with resume={run_dir}", file=sys.stderr)
-        raise
+            if interrupted.is_set():
+                print(f"\ninterrupted after generation {generation + 1}: checkpoint written to "
+                      f"{run_dir / checkpoint.CHECKPOINT_NAME}; continue with resume={run_dir}", file=sys.stderr)
+                raise KeyboardInterrupt
     finally:
         progress.close()
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     save_checkpoint(trainer.generations)
     summary, rollout, eval_env = evaluate(greedy_policy(agent, best_actor()), system, trainer.eval_episodes, trainer.eval_seed)
     return finish(run_dir, algo.name, summary, rollout, eval_env, history)
+
+
+def install_interrupt_flag() -> threading.Event:
+    """The first Ctrl-C sets the returned flag: the run stops after the current generation and
+    writes its checkpoint. A second Ctrl-C stops at once (the last checkpoint stays valid)."""
+    flag = threading.Event()
+
+    def handler(signum, frame):
+        if flag.is_set():
+            raise KeyboardInterrupt
+        flag.set()
+        print("\nCtrl-C: stopping after this generation (press again to stop now)", file=sys.stderr)
+
+    signal.signal(signal.SIGINT, handler)
+    return flag
 
 
 def finish(run_dir: Path, name: str, summary: dict, rollout, env, history: list[dict]) -> dict:
@@ -215,13 +233,16 @@ def make_logger(cfg: DictConfig, run_dir: Path):
 
 
 def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
-    """For ``resume=<run dir>``: the original run's config and directory; else the Hydra run dir."""
+    """For ``resume=<run dir>``: the original run's config (with the other command-line overrides
+    on top, e.g. ``trainer.generations`` to extend a run) and directory; else the Hydra run dir."""
     if not cfg.resume:
         return cfg, Path(HydraConfig.get().runtime.output_dir)
     run_dir = checkpoint.find_checkpoint(cfg.resume).parent
     original = OmegaConf.load(run_dir / "config.yaml")
-    original.resume = str(run_dir)
-    return original, run_dir
+    given = [o for o in HydraConfig.get().overrides.task if not o.startswith("resume=")]
+    merged = OmegaConf.merge(original, OmegaConf.from_dotlist(given))  # e.g. trainer.generations=400
+    merged.resume = str(run_dir)
+    return merged, run_dir
 
 
 @hydra.main(config_path="conf", config_name="config", version_base=None)
@@ -232,6 +253,8 @@ def main(cfg: DictConfig) -> None:
     except ValueError as error:  # a bad parameter: say which, without a traceback
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)
+    except KeyboardInterrupt:
+        sys.exit(130)
     print(json.dumps({k: summary[k] for k in ("algo", "aoi", "energy_per_slot", "upload_rate", "return")}, indent=2))
     print(f"run directory: {run_dir}")
 

@@ -30,7 +30,8 @@ class EvolutionaryCollector(BaseCollector):
     of batch size (psi + 1,): the actors run as one ``torch.vmap`` forward over the stacked
     parameters, the shared ``critic`` picks the discrete action (Eq. 30), and ``exploration``
     (e.g. :class:`~ris_torchrl.modules.HybridEGreedyModule`) perturbs the action. It then yields
-    the rollout, of shape (psi + 1, T), whose last row is the RL actor. After yielding, the RL actor
+    the rollout, of shape (psi + 1, T), whose last row is the RL actor, with ``fitness`` holding
+    each row's episode return. Before the next rollout, the RL actor (as trained meanwhile)
     replaces the weakest individual and the GA makes the next generation
     (:func:`~ris_torchrl.collectors.ga.next_generation`).
 
@@ -70,7 +71,7 @@ class EvolutionaryCollector(BaseCollector):
         self.population = torch.stack([actor_parameters(net) for net in population]).to(env.device)
         self.fitness = torch.full((psi + 1,), float("nan"), device=env.device)
         self.evaluated = torch.cat([self.population, self.population[:1]])  # the last rollout's actors
-        self.generation = 0
+        self.generation = 0  # rollouts yielded so far
         self.generator = torch.Generator(device=env.device)
         self.generator.seed() if seed is None else self.generator.manual_seed(seed)
         self._net = copy.deepcopy(actor.module)  # the stateless copy the vmapped forward runs on
@@ -95,21 +96,26 @@ class EvolutionaryCollector(BaseCollector):
     # --- BaseCollector --------------------------------------------------------------------------------
     def iterator(self) -> Iterator[TensorDictBase]:
         while self.generations < 0 or self.generation < self.generations:
+            if not self.fitness.isnan().any():  # the last rollout has not been used by the GA yet
+                self.evolve()
             self.evaluated = torch.cat([self.population, actor_parameters(self.actor.module).unsqueeze(0)])
             batch = self.rollout(self.evaluated)
             self.fitness = batch["next", "reward"].sum(dim=(1, 2))
+            self.generation += 1
             yield batch
-            self.evolve()
 
     def evolve(self) -> None:
-        """The RL actor replaces the weakest individual, then one GA step (Algorithm 1)."""
+        """The RL actor replaces the weakest individual, then one GA step (Algorithm 1).
+
+        Runs at the start of the next generation, so that the RL actor has had its gradient
+        updates and a checkpoint taken between generations resumes exactly."""
         psi = self.population.batch_size[0]
         fitness = self.fitness[:psi].clone()
         weakest = fitness.argmin()
         self.population[weakest] = actor_parameters(self.actor.module)
         fitness[weakest] = self.fitness[psi]
         self.population = next_generation(self.population, fitness, self.generator, **self.mutation)
-        self.generation += 1
+        self.fitness = torch.full_like(self.fitness, float("nan"))
 
     @property
     def best(self) -> TensorDictBase:
