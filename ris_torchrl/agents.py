@@ -41,12 +41,19 @@ class Agent:
         self.critic_optimizer.load_state_dict(state["critic_optimizer"])
 
 
-def build_modules(algo: DictConfig, env):
+def build_modules(algo: DictConfig, env, actor_init_std: float = 1e-4):
     """P-DQN / MP-DQN or P-DDPG modules for ``env``'s specs with the method's network sizes."""
-    sizes = dict(actor_hidden_sizes=list(algo.hidden_sizes), critic_hidden_sizes=list(algo.hidden_sizes))
+    sizes = dict(actor_hidden_sizes=list(algo.hidden_sizes), critic_hidden_sizes=list(algo.hidden_sizes),
+                 actor_init_std=actor_init_std)
     if algo.kind == "pddpg":
         return make_pddpg_modules(env.observation_spec, env.action_spec, **sizes)
     return make_pdqn_modules(env.observation_spec, env.action_spec, multipass=algo.multipass, **sizes)
+
+
+def make_population(algo: DictConfig, env) -> list:
+    """psi independently initialised actor networks; their output layers start with standard
+    deviation ``algo.population_init_std`` so that the individuals behave differently."""
+    return [build_modules(algo, env, algo.population_init_std).actor.module for _ in range(algo.population)]
 
 
 def build_agent(algo: DictConfig, env, anneal_frames: int) -> Agent:

@@ -17,7 +17,7 @@ from .plotting import plot_trajectory
 def evaluate(make_policy: Callable[[RISUAVEnv], Callable], config: SystemConfig, episodes: int,
              seed: int) -> tuple[dict, TensorDictBase, RISUAVEnv]:
     """Roll ``episodes`` episodes (one batch, env seed ``seed``) of ``make_policy(env)`` in
-    deterministic exploration mode; returns the metrics of :func:`episode_metrics`, the rollout
+    deterministic exploration mode; returns the metrics of `episode_metrics`, the rollout
     (episodes, T) and the env."""
     env = RISUAVEnv(config, batch_size=(episodes,), seed=seed)
     policy = make_policy(env)

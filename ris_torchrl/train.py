@@ -31,7 +31,7 @@ from torchrl.record.loggers import get_logger
 from tqdm import tqdm
 
 from . import checkpoint
-from .agents import HEURISTICS, Agent, build_agent, update
+from .agents import HEURISTICS, Agent, build_agent, make_population, update
 from .policies import RandomPolicy
 from .collectors import EvolutionaryCollector, actor_parameters
 from .envs import RISUAVEnv, SystemConfig
@@ -81,7 +81,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     # --- environment, agent, replay buffer, collector --------------------------------------
     population = algo.population
     n_envs = population + 1 if population else trainer.envs
-    env = RISUAVEnv(system, batch_size=(n_envs,), device=cfg.device, seed=cfg.seed)
+    training = system.replace(random_start=True) if trainer.exploring_starts else system
+    env = RISUAVEnv(training, batch_size=(n_envs,), device=cfg.device, seed=cfg.seed)
     frames_per_generation = n_envs * system.n_slots
     anneal_frames = int(trainer.explore_fraction * trainer.generations * frames_per_generation)
     agent = build_agent(algo, env, anneal_frames)
@@ -92,8 +93,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         if algo.prioritized else None
     exploring_policy = TensorDictSequential(agent.policy, agent.exploration)
     if population:
-        individuals = [build_agent(algo, env, 1).actor.module for _ in range(population)]
-        collector = EvolutionaryCollector(env, agent.actor, agent.critic, individuals, exploration=agent.exploration,
+        collector = EvolutionaryCollector(env, agent.actor, agent.critic, make_population(algo, env),
+                                          exploration=agent.exploration,
                                           mutation_rate=algo.mutation_rate, mutation_scale=algo.mutation_scale,
                                           mutation_fraction=algo.mutation_fraction, seed=cfg.seed)
     else:
@@ -137,7 +138,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             # --- collect one generation: every individual (or env) plays one episode ---------------
             tic = time.perf_counter()
             batch = next(batches)
-            buffer.extend(batch.select(*TRANSITION_KEYS, strict=False).reshape(-1))
+            transitions = batch.select(*TRANSITION_KEYS, strict=False).reshape(-1)
+            transitions["next", "reward"] = transitions["next", "reward"] * algo.reward_scale
+            buffer.extend(transitions)
             fitness = batch["next", "reward"].sum(dim=(-2, -1)) if population else \
                 batch["next", "reward"].view(n_envs, -1).sum(-1)
             agent.exploration.step(frames_per_generation)
@@ -202,6 +205,7 @@ def install_interrupt_flag() -> threading.Event:
 def finish(run_dir: Path, name: str, summary: dict, rollout, env, history: list[dict]) -> dict:
     """Write summary.json, metrics.csv and the plots of a finished run."""
     summary = {"algo": name, **summary}
+    run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
     write_metrics(run_dir, history)
     save_trajectory(rollout, env, run_dir / "trajectory.png", title=f"{name}: evaluation episode 0")
@@ -240,7 +244,8 @@ def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
     run_dir = checkpoint.find_checkpoint(cfg.resume).parent
     original = OmegaConf.load(run_dir / "config.yaml")
     given = [o for o in HydraConfig.get().overrides.task if not o.startswith("resume=")]
-    merged = OmegaConf.merge(original, OmegaConf.from_dotlist(given))  # e.g. trainer.generations=400
+    # current defaults < the original run < the other overrides (e.g. trainer.generations=400)
+    merged = OmegaConf.merge(cfg, original, OmegaConf.from_dotlist(given))
     merged.resume = str(run_dir)
     return merged, run_dir
 

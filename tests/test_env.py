@@ -47,7 +47,9 @@ def test_action_layout():
     assert params.shape == (4, 30)
     assert torch.equal(params.space.low[0, 3:6], torch.tensor([-20.0, -20.0, 0.0]))
     assert torch.equal(params.space.high[0, 27:30], torch.tensor([20.0, 20.0, 1.0]))
-    assert env.observation_spec["observation"].shape == (4, 22)
+    assert env.observation_spec["observation"].shape == (4, 42)  # Eq. (23) plus 10 device offsets
+    paper = RISUAVEnv(SystemConfig(observe_offsets=False), batch_size=(4,), seed=0)
+    assert paper.observation_spec["observation"].shape == (4, 22)
 
 
 def test_same_seed_same_trajectory_and_other_seed_differs():
@@ -199,9 +201,15 @@ def test_two_ris_nearest_serves():
     assert torch.isfinite(rollout["next", "reward"]).all()
 
 
-def test_observation_is_normalised_state():
+def test_observation_is_normalised_state_and_device_offsets():
     env = RISUAVEnv(batch_size=(2,), seed=0)
     out = env.rollout(7)["next"][:, -1]
     cfg = env.config
-    expected = torch.cat([out["uav_position"] / 400.0, out["aoi"] / cfg.n_slots, out["energy"] / cfg.e_max], -1)
+    offsets = (env.device_positions - out["uav_position"][:, None, :]).flatten(-2) / 400.0
+    expected = torch.cat([out["uav_position"] / 400.0, out["aoi"] / cfg.n_slots, out["energy"] / cfg.e_max,
+                          offsets], -1)
     assert torch.allclose(out["observation"], expected)
+    paper = RISUAVEnv(SystemConfig(observe_offsets=False), batch_size=(2,), seed=0)
+    last = paper.rollout(7)["next"][:, -1]
+    eq23 = torch.cat([last["uav_position"] / 400.0, last["aoi"] / cfg.n_slots, last["energy"] / cfg.e_max], -1)
+    assert torch.allclose(last["observation"], eq23)

@@ -19,7 +19,7 @@ def test_make_and_check_env():
 def test_episode_truncates_and_reports_metrics():
     env = gymnasium.make("ris_torchrl:RISUAV-v0", config=SystemConfig(n_slots=6, n_devices=3))
     obs, info = env.reset(seed=3)
-    assert obs.shape == (2 + 2 * 3,) and obs.dtype == np.float32
+    assert obs.shape == (2 + 4 * 3,) and obs.dtype == np.float32
     steps, truncated = 0, False
     while not truncated:
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())

@@ -16,13 +16,6 @@ from ris_torchrl.replay import BetaAnnealer, make_replay_buffer
 FRAMES, NUM_ENVS, UPDATES_PER_BATCH = 2560, 64, 8
 
 
-@pytest.fixture(autouse=True)
-def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
-
 
 def train(agent: str, seed: int = 0):
     """Trains on the bandit with PER; returns the env and the greedy policy."""

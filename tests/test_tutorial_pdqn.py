@@ -4,18 +4,8 @@ import math
 import runpy
 from pathlib import Path
 
-import pytest
-import torch
-
 TUTORIAL = Path(__file__).parents[1] / "docs" / "tutorials" / "pdqn_custom_env.py"
 
-
-@pytest.fixture(autouse=True)
-def one_thread():
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
 
 
 def test_tutorial_runs():

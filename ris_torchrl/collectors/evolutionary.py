@@ -29,11 +29,11 @@ class EvolutionaryCollector(BaseCollector):
     Each generation runs one episode of every individual and of the RL actor in one batched env
     of batch size (psi + 1,): the actors run as one ``torch.vmap`` forward over the stacked
     parameters, the shared ``critic`` picks the discrete action (Eq. 30), and ``exploration``
-    (e.g. :class:`~ris_torchrl.modules.HybridEGreedyModule`) perturbs the action. It then yields
+    (e.g. `HybridEGreedyModule`) perturbs the action. It then yields
     the rollout, of shape (psi + 1, T), whose last row is the RL actor, with ``fitness`` holding
     each row's episode return. Before the next rollout, the RL actor (as trained meanwhile)
     replaces the weakest individual and the GA makes the next generation
-    (:func:`~ris_torchrl.collectors.ga.next_generation`).
+    (`next_generation`).
 
     Args:
         env: an env of batch size (psi + 1,) with the hybrid action layout.
@@ -42,7 +42,11 @@ class EvolutionaryCollector(BaseCollector):
         population: psi networks of the actor's architecture (their parameters are copied).
         generations: number of generations to yield (-1: endless).
         exploration: optional module applied after the greedy choice.
-        mutation_rate, mutation_scale, mutation_fraction: see :func:`~ris_torchrl.collectors.ga.mutate`.
+        mutation_rate: probability that an offspring is mutated (Step 6).
+        mutation_scale: relative standard deviation of the mutation noise.
+        mutation_fraction: fraction of a mutated individual's entries that change.
+        action_key: root key of the hybrid action.
+        action_value_key: key of the critic's K values.
         seed: seed of the GA's generator.
     """
 
@@ -103,6 +107,11 @@ class EvolutionaryCollector(BaseCollector):
             self.fitness = batch["next", "reward"].sum(dim=(1, 2))
             self.generation += 1
             yield batch
+
+    def __len__(self) -> int:
+        if self.generations < 0:
+            raise RuntimeError("an endless EvolutionaryCollector (generations=-1) has no length")
+        return self.generations
 
     def evolve(self) -> None:
         """The RL actor replaces the weakest individual, then one GA step (Algorithm 1).

@@ -1,6 +1,7 @@
 """The RIS-UAV system model: configuration, channels, phase controllers, energy and the env."""
 
 from .config import SystemConfig
+from .hybrid_gym import HybridGymEnv
 from .ris_uav import RISUAVEnv
 
-__all__ = ["SystemConfig", "RISUAVEnv"]
+__all__ = ["HybridGymEnv", "RISUAVEnv", "SystemConfig"]

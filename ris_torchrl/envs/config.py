@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 PHASE_CONTROLLERS = ("ao", "optimal", "fixed", "random", "off")
 HARVEST_MODELS = ("linear", "logistic")
@@ -40,7 +41,7 @@ class SystemConfig:
     """Seed of the fixed device layout."""
     resample_layout: bool = False
     """Draw a new device layout at every reset (from the environment's generator)."""
-    device_positions: list[list[float]] | None = None
+    device_positions: list[Any] | None = None
     """Explicit device positions [[x, y], ...] in m; overrides the random layout."""
     n_slots: int = 120
     """T, slots per episode."""
@@ -48,12 +49,15 @@ class SystemConfig:
     """Slot duration, s."""
     h_u: float = 15.0
     """H_U, UAV flight altitude, m (chosen by the link budget)."""
-    uav_start: list[float] = field(default_factory=lambda: [0.0, 0.0])
+    uav_start: list[Any] = field(default_factory=lambda: [0.0, 0.0])
     """q_U[0], UAV start position (x, y), m."""
     random_start: bool = False
     """Draw the UAV start uniformly in the area at every reset."""
     a_max: float = 20.0
     """Maximum move per slot along x and along y, m."""
+    observe_offsets: bool = True
+    """Append each device's offset from the UAV, (q_n - q_U) / area, to the observation;
+    False gives the paper's state of Eq. (23) exactly."""
 
     # --- RIS ------------------------------------------------------------------------
     m_r: int = 8
@@ -62,7 +66,7 @@ class SystemConfig:
     """M_c, RIS columns (along y)."""
     spacing: float = 0.5
     """Element spacing d_r = d_c, in carrier wavelengths."""
-    ris_positions: list[list[float]] = field(default_factory=lambda: [[200.0, 200.0, 20.0]])
+    ris_positions: list[Any] = field(default_factory=lambda: [[200.0, 200.0, 20.0]])
     """q_I of each RIS (x, y, z), m. Several RISs: the one nearest the scheduled device serves (Remark 1)."""
     bits: int = 2
     """b, phase quantisation bits (2^b levels)."""
@@ -207,6 +211,20 @@ class SystemConfig:
         choice("energy_accounting", ENERGY_ACCOUNTINGS)
         choice("aoi_reward", AOI_REWARDS)
 
+        def points(name, size):
+            value = getattr(self, name)
+            ok = isinstance(value, (list, tuple)) and all(
+                isinstance(p, (list, tuple)) and len(p) == size
+                and all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in p)
+                for p in value)
+            if not ok:
+                fail(name, value, f"a list of [{', '.join('xyz'[:size])}] lists of finite numbers")
+
+        points("ris_positions", 3)
+        if self.device_positions is not None:
+            points("device_positions", 2)
+        if not (isinstance(self.uav_start, (list, tuple)) and len(self.uav_start) == 2):
+            fail("uav_start", self.uav_start, "[x, y]")
         start = list(self.uav_start)
         if len(start) != 2 or not (0 <= start[0] <= self.x_max and 0 <= start[1] <= self.y_max):
             fail("uav_start", self.uav_start, f"[x, y] inside [0, {self.x_max}] x [0, {self.y_max}]")

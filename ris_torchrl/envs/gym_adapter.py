@@ -19,7 +19,7 @@ INFO_KEYS = ("uav_position", "aoi", "energy", "uav_energy", "aoi_mean", "uploade
 
 
 class RISUAVGymEnv(gym.Env):
-    """A single (unbatched) :class:`RISUAVEnv` behind the gymnasium API."""
+    """A single (unbatched) `RISUAVEnv` behind the gymnasium API."""
 
     metadata = {"render_modes": []}
 

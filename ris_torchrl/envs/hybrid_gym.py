@@ -1,12 +1,13 @@
 """A TorchRL bridge for gymnasium envs with parameterised (hybrid) action spaces.
 
 TorchRL's ``GymWrapper`` rejects ``Tuple`` action spaces (pytorch/rl issue 1435); this env
-exposes them with the layout of :class:`~ris_torchrl.envs.RISUAVEnv`.
+exposes them with the layout of `RISUAVEnv`.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -73,7 +74,7 @@ class HybridGymEnv(EnvBase):
         *,
         param_sizes: Sequence[int] | None = None,
         device: torch.device | str = "cpu",
-        **make_kwargs,
+        **make_kwargs: Any,
     ):
         env = gym.make(env_or_id, **make_kwargs) if isinstance(env_or_id, str) else env_or_id
         if not isinstance(env, gym.Env):

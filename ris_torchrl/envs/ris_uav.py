@@ -20,9 +20,10 @@ class RISUAVEnv(EnvBase):
     Action: ``("action", "discrete")`` the scheduled IoTD n in [0, N) and ``("action", "params")``
     the N concatenated blocks (a_x [m], a_y [m], delta [s]); block k sits at [3k, 3k + 3) and only
     the scheduled device's block is used. Observation (Eq. 23): UAV position / area, AoI / T,
-    energy / E_max. Raw ``uav_position`` (m), ``aoi``, ``energy`` (J) and the slot metrics
+    energy / E_max, then (``observe_offsets``) each device's offset from the UAV / area. Raw ``uav_position`` (m), ``aoi``, ``energy`` (J) and the slot metrics
     ``uav_energy`` (J), ``aoi_mean``, ``uploaded``, ``clipped`` are in every step's output.
-    Episodes are truncated after T slots.
+    Episodes are truncated after T slots. The env draws all its randomness (fading, AO starts,
+    random phases, random starts and layouts) from its own ``generator``, seeded by ``seed``.
     """
 
     batch_locked = True
@@ -54,10 +55,13 @@ class RISUAVEnv(EnvBase):
                 shape=shape, device=dev),
             shape=shape, device=dev)
         aoi_high = (cfg.n_slots + 1.0) / cfg.n_slots
-        obs_high = torch.cat([torch.ones(2), torch.full((n,), aoi_high), torch.ones(n)]).to(dev)
+        offsets = 2 * n if cfg.observe_offsets else 0
+        obs_low = torch.cat([torch.zeros(2 + 2 * n), -torch.ones(offsets)]).to(dev)
+        obs_high = torch.cat([torch.ones(2), torch.full((n,), aoi_high), torch.ones(n + offsets)]).to(dev)
         scalar = dict(shape=shape, device=dev)
         self.observation_spec = Composite(
-            observation=Bounded(0.0, obs_high.expand(*shape, -1), shape=(*shape, 2 + 2 * n), device=dev),
+            observation=Bounded(obs_low.expand(*shape, -1), obs_high.expand(*shape, -1),
+                                shape=(*shape, obs_low.numel()), device=dev),
             uav_position=Bounded(0.0, self._area.expand(*shape, -1), shape=(*shape, 2), device=dev),
             aoi=Bounded(1.0, cfg.n_slots + 1.0, shape=(*shape, n), device=dev),
             energy=Bounded(0.0, cfg.e_max, shape=(*shape, n), device=dev),
@@ -121,8 +125,12 @@ class RISUAVEnv(EnvBase):
         return torch.where(mask.view(*mask.shape, *(1,) * (new.dim() - mask.dim())), new, old)
 
     def _observe(self, position, aoi, energy) -> torch.Tensor:
+        """Eq. (23) normalised: position / area, AoI / T, energy / E_max (and the device offsets)."""
         cfg = self.config
-        return torch.cat([position / self._area, aoi / cfg.n_slots, energy / cfg.e_max], dim=-1)
+        parts = [position / self._area, aoi / cfg.n_slots, energy / cfg.e_max]
+        if cfg.observe_offsets:
+            parts.append(((self.device_positions - position[..., None, :]) / self._area).flatten(-2))
+        return torch.cat(parts, dim=-1)
 
     # --- dynamics (spec section 4) ---------------------------------------------------------------
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:

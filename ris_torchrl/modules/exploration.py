@@ -19,12 +19,13 @@ class HybridEGreedyModule(TensorDictModuleBase):
     its [low, high]. The other actions keep their discrete choice and, if ``param_noise_std`` > 0,
     get Gaussian noise on the parameters (standard deviation in units of the half range, then
     clipped to the bounds). Epsilon decays linearly from ``eps_init`` to ``eps_end`` over
-    ``annealing_num_steps`` calls of :meth:`step`. Acts only under ``ExplorationType.RANDOM``
+    ``annealing_num_steps`` calls of `step`. Acts only under ``ExplorationType.RANDOM``
     (TorchRL's default), like ``EGreedyModule``.
 
     Args:
         spec: the hybrid action spec (``env.action_spec`` or its ``"action"`` entry).
-        eps_init, eps_end: initial and final epsilon.
+        eps_init: initial epsilon.
+        eps_end: final epsilon.
         annealing_num_steps: steps (frames, if ``step(frames)`` is called per batch) to ``eps_end``.
 
     Keyword Args:

@@ -83,9 +83,13 @@ def make_pdqn_modules(
         multipass: use the multi-pass critic of MP-DQN instead of the joint P-DQN critic.
         param_sizes: (p_1, ..., p_K); defaults to K equal blocks. Only the multi-pass critic
             depends on it.
-        actor_hidden_sizes, critic_hidden_sizes, activation: the MLPs (paper: [400, 200], ReLU).
+        actor_hidden_sizes: hidden layers of the actor MLP (paper: [400, 200]).
+        critic_hidden_sizes: hidden layers of the critic MLP (paper: [400, 200]).
+        activation: activation class of both MLPs (paper: ReLU).
         actor_init_std: standard deviation of the actor's output-layer weights.
-        observation_key, action_key, action_value_key: tensordict keys.
+        observation_key: tensordict key of the observation.
+        action_key: root key of the hybrid action.
+        action_value_key: tensordict key of the K values.
     """
     layout = HybridActionLayout.from_spec(action_spec, param_sizes, action_key)
     state_size = _observation_size(observation_spec, observation_key)
@@ -125,7 +129,7 @@ def make_pddpg_modules(
 ) -> PDDPGModules:
     """Builds the P-DDPG actor, critic and greedy policy (Hausknecht & Stone 2016).
 
-    Arguments as in :func:`make_pdqn_modules`; ``scores_key`` holds the actor's K discrete
+    Arguments as in `make_pdqn_modules`; ``scores_key`` holds the actor's K discrete
     scores, which the critic scores together with the parameters.
     """
     layout = HybridActionLayout.from_spec(action_spec, param_sizes, action_key)

@@ -13,7 +13,7 @@ from .inverting_gradients import invert_gradients
 
 
 class HybridActorCriticLoss(LossModule):
-    """Base of :class:`PDQNLoss` and :class:`PDDPGLoss`.
+    """Base of `PDQNLoss` and `PDDPGLoss`.
 
     The critic reads the actor's outputs (the stored ones in the value loss, fresh ones in the
     actor loss). Subclasses say how the critic's output becomes the value of the stored action,

@@ -22,8 +22,8 @@ class PDDPGLoss(HybridActorCriticLoss):
     optionally with inverting gradients on scores (bounds [-1, 1]) and parameters; moves the
     actor only.
 
-    Build the networks with :func:`ris_torchrl.modules.make_pddpg_modules`. Arguments as in
-    :class:`PDQNLoss`.
+    Build the networks with `make_pddpg_modules`. Arguments as in
+    `PDQNLoss`.
     """
 
     @dataclass

@@ -25,7 +25,7 @@ class PDQNLoss(HybridActorCriticLoss):
       room left to the bounds (Hausknecht & Stone 2016); the reported value stays -sum_k Q.
 
     The critic may be the joint P-DQN critic or the multi-pass one: both map (observation,
-    params) to K values. Build the networks with :func:`ris_torchrl.modules.make_pdqn_modules`;
+    params) to K values. Build the networks with `make_pdqn_modules`;
     the critic must read the actor's output key. Set the discount with
     ``loss.make_value_estimator(gamma=...)`` and update the targets with TorchRL's
     ``SoftUpdate`` or ``HardUpdate``.
@@ -36,7 +36,8 @@ class PDQNLoss(HybridActorCriticLoss):
 
     Keyword Args:
         loss_function: ``"l2"``, ``"l1"`` or ``"smooth_l1"`` for the value loss.
-        delay_actor, delay_critic: keep target copies of the actor / critic.
+        delay_actor: keep a target copy of the actor.
+        delay_critic: keep a target copy of the critic.
         inverting_gradients: bound-aware actor gradients (needs the factory's actor).
         reduction: ``"mean"``, ``"sum"`` or ``"none"``.
         use_prioritized_weights: ``"auto"`` uses ``priority_weight`` when present.

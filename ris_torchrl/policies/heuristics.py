@@ -1,6 +1,6 @@
 """Non-learning policies of the RIS-UAV system (spec section 5), batched TensorDict modules.
 
-Each reads the raw state keys of :class:`~ris_torchrl.envs.RISUAVEnv` and writes the full hybrid
+Each reads the raw state keys of `RISUAVEnv` and writes the full hybrid
 action ``("action", "discrete")`` and ``("action", "params")``. The parameters of the
 scheduled device's block are set; the other blocks are zero.
 """

@@ -29,7 +29,7 @@ def make_replay_buffer(
     priority p_i = |delta_i| + eps (Eq. 31; the losses write |delta| under ``priority_key``),
     is drawn with probability p_i^alpha / sum_j p_j^alpha (Eq. 32) and carries the importance
     weight ``priority_weight`` = (N P(i))^-beta / max_j (N P(j))^-beta (Eq. 33). New transitions
-    get the largest priority seen so far. Anneal beta to 1 with :class:`BetaAnnealer`.
+    get the largest priority seen so far. Anneal beta to 1 with `BetaAnnealer`.
     Otherwise it samples uniformly. Both store tensordicts in a ``LazyTensorStorage`` on
     ``device``. Pass a seeded ``generator`` for reproducible sampling: without one the
     prioritised sampler draws from numpy's global generator on CPU.

@@ -25,7 +25,7 @@ def buffer_state_dict(buffer: ReplayBuffer) -> dict:
 
 
 def load_buffer_state_dict(buffer: ReplayBuffer, state: dict) -> None:
-    """Restore a state written by :func:`buffer_state_dict`."""
+    """Restore a state written by `buffer_state_dict`."""
     state = dict(state, _sampler=dict(state["_sampler"]))
     sampler = state["_sampler"]
     for name in TREES:

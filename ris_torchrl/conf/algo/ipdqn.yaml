@@ -7,13 +7,15 @@ multipass: false
 actor_lr: 3.0e-5         # the paper's best
 critic_lr: 3.0e-4
 hidden_sizes: [400, 200]
-gamma: 0.99
+gamma: 0.9                # the P-DQN reference value; 0.99 learned nothing in 40 generations (docs/agents.md)
+reward_scale: 0.01         # rewards enter the replay buffer scaled (fitness is not)
 tau: 0.01                # soft target update (Eqs. 36-37)
 alpha: 0.6               # PER prioritisation (Eq. 31)
 beta: 0.4                # PER importance sampling, annealed to 1 (Eq. 33)
 eps_init: 1.0            # epsilon-greedy (Algorithm 2), annealed over trainer.explore_fraction
 eps_end: 0.05
 param_noise_std: 0.1
+population_init_std: 0.1  # output-layer init of the GA individuals (diverse behaviours)
 mutation_rate: 0.9
 mutation_scale: 0.1
 mutation_fraction: 0.1

@@ -1,11 +1,12 @@
 # The paper-scale run on this machine (about 10-15 minutes on 2 CPU cores for ipdqn).
-generations: 200         # episodes of the population (E_p of Algorithm 1)
+generations: 150         # episodes of the population (E_p of Algorithm 1)
 envs: 11                 # episodes per generation for methods without a population (= psi + 1)
-updates_per_generation: 120
+updates_per_generation: 100
 batch_size: 128          # paper
 replay_capacity: 1000000 # paper
 learning_starts: 1320    # transitions before the first update
 explore_fraction: 0.5    # fraction of the generations over which epsilon anneals
+exploring_starts: true   # training episodes start anywhere in the area; evaluation uses env.uav_start
 eval_every: 10           # generations between evaluations of the best actor
 eval_episodes: 16
 eval_seed: 12345

@@ -1,0 +1,93 @@
+"""Seconds per AO-IPDQN generation (rollout vs gradient updates) and the speed-up of the vectorised
+population rollout over rolling out the individuals one after another.
+
+    python benchmarks/train_throughput.py [--generations 3] [--phase ao]
+
+Paper setting: psi = 10 actors plus the RL actor, T = 120 slots, networks [400, 200], batch 128,
+120 updates per generation (the default trainer). Figures go to benchmarks/README.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import time
+
+import torch
+from omegaconf import OmegaConf
+from tensordict.nn import TensorDictSequential
+
+from ris_torchrl import RISUAVEnv, SystemConfig
+from ris_torchrl.agents import build_agent, make_population, update
+from ris_torchrl.collectors import EvolutionaryCollector
+from ris_torchrl.replay import make_replay_buffer
+
+CONF = "ris_torchrl/conf"
+
+
+def one_by_one(collector: EvolutionaryCollector, params, config: SystemConfig) -> float:
+    """Seconds to roll out each stacked actor alone in its own single env, one after another."""
+    start = time.perf_counter()
+    for index in range(params.batch_size[0]):
+        env = RISUAVEnv(config, batch_size=(1,), seed=index)
+        actor = copy.deepcopy(collector.actor)
+        params[index].to_module(actor.module)
+        greedy = TensorDictSequential(actor, collector.critic)
+
+        def policy(td):
+            greedy(td)
+            td[collector.discrete_key] = td[collector.action_value_key].argmax(-1)
+            return td
+
+        with torch.no_grad():
+            env.rollout(config.n_slots, policy)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--generations", type=int, default=3)
+    parser.add_argument("--phase", default="ao")
+    args = parser.parse_args()
+    algo = OmegaConf.load(f"{CONF}/algo/ipdqn.yaml")
+    trainer = OmegaConf.load(f"{CONF}/trainer/default.yaml")
+    config = SystemConfig(phase=args.phase)
+    torch.manual_seed(0)
+    env = RISUAVEnv(config, batch_size=(algo.population + 1,), seed=0)
+    agent = build_agent(algo, env, anneal_frames=10**6)
+    individuals = make_population(algo, env)
+    collector = EvolutionaryCollector(env, agent.actor, agent.critic, individuals, exploration=agent.exploration,
+                                      generations=args.generations, seed=0)
+    buffer = make_replay_buffer(10**6, trainer.batch_size, prioritized=True)
+    rollout_s, update_s = [], []
+    batches = iter(collector)
+    for _ in range(args.generations):
+        tic = time.perf_counter()
+        batch = next(batches)
+        buffer.extend(batch.select("observation", "action", "next").reshape(-1))
+        rollout_s.append(time.perf_counter() - tic)
+        tic = time.perf_counter()
+        for _ in range(trainer.updates_per_generation):
+            sample = buffer.sample()
+            update(agent, sample, algo.grad_clip)
+            buffer.update_tensordict_priority(sample)
+        update_s.append(time.perf_counter() - tic)
+    rollout, updates = sum(rollout_s) / len(rollout_s), sum(update_s) / len(update_s)
+    sequential = one_by_one(collector, collector.evaluated, config)
+    vectorised_tic = time.perf_counter()
+    collector.rollout(collector.evaluated)
+    vectorised = time.perf_counter() - vectorised_tic
+    print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, phase {args.phase}\n")
+    print("| quantity | seconds |")
+    print("| --- | --- |")
+    print(f"| rollout of psi + 1 = {algo.population + 1} episodes (one generation) | {rollout:.2f} |")
+    print(f"| {trainer.updates_per_generation} gradient updates (batch {trainer.batch_size}, PER) | {updates:.2f} |")
+    print(f"| generation total | {rollout + updates:.2f} |")
+    print(f"| default run estimate ({trainer.generations} generations, without evaluations) | "
+          f"{trainer.generations * (rollout + updates):.0f} |")
+    print(f"\npopulation rollout: vectorised {vectorised:.2f} s, one by one {sequential:.2f} s, "
+          f"speed-up {sequential / vectorised:.1f}x")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,236 @@
+"""EvolutionaryCollector: one batched rollout of the GA population and the RL actor per generation."""
+
+import copy
+import io
+
+import pytest
+import torch
+from tensordict import TensorDict
+
+from ris_torchrl import RISUAVEnv, SystemConfig
+from ris_torchrl.collectors import EvolutionaryCollector, actor_parameters
+from ris_torchrl.modules import make_pdqn_modules
+
+PSI, T = 4, 10
+SIZES = dict(actor_hidden_sizes=(16,), critic_hidden_sizes=(16,))
+
+
+
+def make_env(seed=0, batch=PSI + 1):
+    return RISUAVEnv(SystemConfig(n_slots=T, n_devices=3), batch_size=(batch,), seed=seed)
+
+
+def make_parts(seed=0, psi=PSI):
+    """An env of batch psi + 1, the RL agent's modules and psi individual actor networks."""
+    torch.manual_seed(seed)
+    env = make_env(seed, psi + 1)
+    modules = make_pdqn_modules(env.observation_spec, env.action_spec, **SIZES)
+    nets = [make_pdqn_modules(env.observation_spec, env.action_spec, actor_init_std=0.3, **SIZES).actor.module
+            for _ in range(psi)]
+    return env, modules, nets
+
+
+def make_collector(seed=0, **kwargs):
+    env, modules, nets = make_parts(seed)
+    return EvolutionaryCollector(env, modules.actor, modules.critic, nets, seed=seed, **kwargs), modules, nets
+
+
+def collect(collector):
+    """All the batches (iterating: ``list(collector)`` calls ``len``, see test_len)."""
+    return [batch for batch in collector]
+
+
+def assert_td_equal(x, y):
+    assert set(x.keys(True, True)) == set(y.keys(True, True))
+    for key in x.keys(True, True):
+        assert torch.equal(x[key], y[key]), key
+
+
+def greedy_step(td, actions, critic):
+    """The hybrid greedy choice of Eq. 30 given the parameter actions of every row."""
+    td["action", "params"] = actions
+    critic(td)
+    td["action", "discrete"] = td["action_value"].argmax(-1)
+    return td
+
+
+def test_actor_parameters_are_detached_copies_without_buffers():
+    _, modules, _ = make_parts()
+    net = modules.actor.module
+    params = actor_parameters(net)
+    names = {".".join(key) for key in params.keys(True, True)}
+    assert names == {name for name, _ in net.named_parameters()}
+    assert not any(name in names for name, _ in net.named_buffers())  # low / high bounds excluded
+    for name, p in net.named_parameters():
+        value = params[tuple(name.split("."))]
+        assert torch.equal(value, p) and not value.requires_grad
+        assert value.data_ptr() != p.data_ptr()
+
+
+def test_rollout_shape_and_fitness():
+    collector, _, _ = make_collector(generations=1)
+    (batch,) = collect(collector)
+    assert batch.batch_size == torch.Size([PSI + 1, T])
+    assert batch["action", "params"].shape == (PSI + 1, T, 9)
+    assert batch["action", "discrete"].shape == (PSI + 1, T)
+    assert batch["next", "done"][:, -1].all() and not batch["next", "done"][:, :-1].any()
+    expected = batch["next", "reward"].sum(dim=(1, 2))
+    assert collector.fitness.shape == (PSI + 1,)
+    torch.testing.assert_close(collector.fitness, expected, rtol=0, atol=0)
+    assert collector.fitness.isfinite().all()
+    # rows play different actors: their returns are not all equal
+    assert collector.fitness.unique().numel() > 1
+
+
+@pytest.mark.parametrize("generations", [0, 1, 3])
+def test_generations_yields_exactly_n_batches(generations):
+    collector, _, _ = make_collector(generations=generations)
+    batches = collect(collector)
+    assert len(batches) == generations
+    assert collector.generation == generations
+    for batch in batches:
+        assert batch.batch_size == torch.Size([PSI + 1, T])
+
+
+def test_len_is_the_number_of_generations():
+    collector, _, _ = make_collector(generations=2)
+    assert len(collector) == 2
+    assert len(list(collector)) == 2
+
+
+def test_last_row_is_the_rl_actor_and_rows_are_the_individuals():
+    """Without exploration the actions are the actors' own outputs on the observations: the last
+    row the RL actor's, row i individual i's (the vmapped forward equals the networks one by one)."""
+    collector, modules, nets = make_collector(generations=1)
+    (batch,) = collect(collector)
+    observation, params = batch["observation"], batch["action", "params"]
+    with torch.no_grad():
+        rl = modules.actor.module(observation[PSI])
+        individual = [net(observation[i]) for i, net in enumerate(nets)]
+    torch.testing.assert_close(params[PSI], rl, rtol=1e-5, atol=1e-5)
+    for i in range(PSI):
+        torch.testing.assert_close(params[i], individual[i], rtol=1e-5, atol=1e-5)
+        assert not torch.allclose(params[i], rl)  # ... and not the RL actor's
+    # the discrete action is the critic's argmax for those parameters
+    check = batch.select("observation", ("action", "params")).clone()
+    with torch.no_grad():
+        modules.critic(check)
+    assert torch.equal(batch["action", "discrete"], check["action_value"].argmax(-1))
+    assert_td_equal(collector.evaluated[PSI], actor_parameters(modules.actor.module))
+
+
+def test_vmapped_rollout_equals_the_actors_one_by_one():
+    """The whole batched rollout equals the same env (same seed) stepped by a policy that runs
+    each individual network on its own row."""
+    collector, modules, nets = make_collector(generations=1)
+    (batch,) = collect(collector)
+    actors = [*nets, modules.actor.module]
+
+    def one_by_one(td):
+        observation = td["observation"]
+        actions = torch.stack([actor(observation[i]) for i, actor in enumerate(actors)])
+        return greedy_step(td, actions, modules.critic)
+
+    with torch.no_grad():
+        reference = make_env(0).rollout(10**9, one_by_one, break_when_any_done=True)
+    assert reference.batch_size == batch.batch_size
+    assert torch.equal(batch["action", "discrete"], reference["action", "discrete"])
+    for key in ["observation", ("action", "params"), ("next", "reward"), ("next", "observation"),
+                ("next", "energy"), ("next", "aoi")]:
+        torch.testing.assert_close(batch[key], reference[key], rtol=1e-5, atol=1e-6, msg=str(key))
+
+
+def test_exploration_is_applied_after_the_greedy_choice():
+    calls = []
+
+    def exploration(td):
+        calls.append(td["action", "discrete"].clone())
+        td["action", "discrete"] = torch.zeros_like(td["action", "discrete"])
+        return td
+
+    collector, _, _ = make_collector(generations=1, exploration=exploration)
+    (batch,) = collect(collector)
+    assert len(calls) == T
+    assert (batch["action", "discrete"] == 0).all()
+
+
+def test_best_is_the_max_fitness_row():
+    collector, modules, nets = make_collector(generations=1)
+    (batch,) = collect(collector)
+    row = int(batch["next", "reward"].sum(dim=(1, 2)).argmax())
+    assert_td_equal(collector.best, collector.evaluated[row])
+    # force the winner: an individual, then the RL actor
+    collector.fitness = torch.tensor([-3.0, -1.0, -7.0, -2.0, -5.0])
+    assert_td_equal(collector.best, actor_parameters(nets[1]))
+    collector.fitness = torch.tensor([-3.0, -1.0, -7.0, -2.0, 4.0])
+    assert_td_equal(collector.best, actor_parameters(modules.actor.module))
+    # a copy: changing it leaves the collector alone
+    best = collector.best
+    best.apply_(lambda t: t.add_(1.0))
+    assert_td_equal(collector.evaluated[PSI], actor_parameters(modules.actor.module))
+
+
+def test_state_dict_round_trip_continues_identically():
+    collector, modules, _ = make_collector(generations=-1)
+    batches = iter(collector)
+    next(batches)
+    with torch.no_grad():  # a "gradient update" of the RL actor between generations
+        for p in modules.actor.module.parameters():
+            p.mul_(1.5)
+    # through the checkpoint's safe unpickler, as train.py saves it
+    stream = io.BytesIO()
+    torch.save(collector.state_dict(), stream)
+    stream.seek(0)
+    state = torch.load(stream, weights_only=True)
+    actor, critic = copy.deepcopy(modules.actor), copy.deepcopy(modules.critic)
+    expected = [next(batches), next(batches)]
+
+    # a fresh collector with another env seed, other individuals and another GA seed
+    env, _, other_nets = make_parts(seed=1)
+    fresh = EvolutionaryCollector(env, actor, critic, other_nets, generations=-1, seed=123)
+    fresh.load_state_dict(state)
+    assert fresh.generation == 1
+    resumed = iter(fresh)
+    for want in expected:
+        assert_td_equal(next(resumed), want)
+    assert fresh.generation == collector.generation == 3
+    assert_td_equal(fresh.population, collector.population)
+    assert_td_equal(fresh.evaluated, collector.evaluated)
+    assert torch.equal(fresh.fitness, collector.fitness)
+
+
+def test_state_dict_contents():
+    collector, _, _ = make_collector(generations=1)
+    collect(collector)
+    state = collector.state_dict()
+    assert state["generation"] == 1
+    assert torch.equal(state["fitness"], collector.fitness)
+    assert_td_equal(TensorDict(state["population"], batch_size=[PSI]), collector.population)
+    assert torch.equal(state["env_generator"], collector.env.generator.get_state())
+
+
+def test_seed_makes_runs_reproducible():
+    a, _, _ = make_collector(generations=2)
+    b, _, _ = make_collector(generations=2)
+    for x, y in zip(a, b):
+        assert_td_equal(x, y)
+    assert_td_equal(a.population, b.population)
+
+
+def test_invalid_arguments_raise():
+    env, modules, nets = make_parts()
+    with pytest.raises(ValueError, match="population"):
+        EvolutionaryCollector(make_env(0, 2), modules.actor, modules.critic, nets[:1])
+    with pytest.raises(ValueError, match="population"):
+        EvolutionaryCollector(make_env(0, 1), modules.actor, modules.critic, [])
+    for batch in (PSI, PSI + 2):
+        with pytest.raises(ValueError, match="batch_size"):
+            EvolutionaryCollector(make_env(0, batch), modules.actor, modules.critic, nets)
+    with pytest.raises(ValueError, match="batch_size"):
+        EvolutionaryCollector(RISUAVEnv(SystemConfig(n_slots=T, n_devices=3), batch_size=(1, PSI + 1)),
+                              modules.actor, modules.critic, nets)
+    for rate in (-0.1, 1.5, float("nan")):
+        with pytest.raises(ValueError, match="mutation_rate"):
+            EvolutionaryCollector(env, modules.actor, modules.critic, nets, mutation_rate=rate)
+    for rate in (0.0, 1.0):  # the bounds are allowed
+        EvolutionaryCollector(env, modules.actor, modules.critic, nets, mutation_rate=rate)

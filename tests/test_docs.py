@@ -1,0 +1,95 @@
+"""The documentation site builds in strict mode, and every tutorial script runs in a short form.
+
+``mkdocs build --strict`` fails on a broken link or anchor, a missing page, an unresolved
+cross-reference or a missing included file; the tutorial pages include their scripts, so running
+the scripts here keeps the code shown in the docs working.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import runpy
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+ROOT = Path(__file__).parents[1]
+DOCS = ROOT / "docs"
+TUTORIALS = DOCS / "tutorials"
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # small networks: one thread avoids oversubscribing the CPU
+    yield
+    torch.set_num_threads(threads)
+
+
+def load(name: str) -> dict:
+    return runpy.run_path(str(TUTORIALS / name))
+
+
+def test_mkdocs_build_strict(tmp_path):
+    pytest.importorskip("mkdocs", reason="mkdocs is not installed (pip install -e '.[docs]')")
+    result = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "--config-file", str(ROOT / "mkdocs.yml"),
+         "--site-dir", str(tmp_path / "site")],
+        cwd=ROOT, capture_output=True, text=True, env={**os.environ, "NO_MKDOCS_2_WARNING": "1"},
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert (tmp_path / "site" / "api" / "collectors" / "index.html").is_file()
+
+
+def test_every_tutorial_script_is_included_by_a_page():
+    pages = "\n".join(page.read_text() for page in DOCS.rglob("*.md"))
+    for script in TUTORIALS.glob("*.py"):
+        assert f'--8<-- "docs/tutorials/{script.name}"' in pages, f"no page includes {script.name}"
+
+
+def test_train_cli(tmp_path):
+    tutorial = load("train_cli.py")
+    result = tutorial["main"](tmp_path / "run", generations=2, quick=True)
+    run_dir = result["run_dir"]
+    for name in tutorial["RUN_FILES"]:
+        assert (run_dir / name).exists(), name
+        assert f"`{name}" in (DOCS / "getting-started.md").read_text(), f"getting-started omits {name}"
+    assert (run_dir / "fitness.png").is_file()
+    rows = result["metrics"]
+    assert [row["generation"] for row in rows] == [1.0, 2.0]
+    assert math.isfinite(rows[-1]["eval_aoi"])  # the last generation is always evaluated
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["algo"] == "ipdqn" and summary["episodes"] == 2
+    assert summary["aoi"] == pytest.approx(rows[-1]["eval_aoi"])
+
+
+def test_custom_scenario(tmp_path):
+    result = load("custom_scenario.py")["main"](tmp_path, quick=True)
+    assert result["same"], (result["cli"], result["python"])  # the CLI and SystemConfig routes agree
+    assert set(result["compare"]) == {"default", "custom", "no_ris"}
+    assert all((tmp_path / f"greedy_{name}.png").is_file() for name in result["compare"])
+
+
+def test_custom_scenario_page_code_runs():
+    """The standalone Python block of the custom-scenario page (not an included file)."""
+    page = (TUTORIALS / "custom-scenario.md").read_text()
+    blocks = [block for block in re.findall(r"```python\n(.*?)```", page, re.S) if "--8<--" not in block]
+    assert blocks
+    for block in blocks:
+        namespace: dict = {}
+        exec(compile(block, "custom-scenario.md", "exec"), namespace)
+    assert namespace["summary"]["episodes"] == 2
+
+
+def test_compose_pipeline():
+    result = load("compose_pipeline.py")["main"](2, population=2, n_slots=8, hidden=32, updates_per_generation=4,
+                                                 batch_size=8, eval_episodes=2)
+    assert [row["generation"] for row in result["history"]] == [1, 2]
+    assert result["elites_kept"]
+    assert math.isfinite(result["summary"]["return"])
