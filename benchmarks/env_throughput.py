@@ -91,17 +91,21 @@ def numpy_step(state, action, cfg, rng):
     h_ur = math.sqrt(cfg.alpha_0 * d_ur ** -cfg.k2) * _steering((uav - ris)[:2] / d_ur, cfg)
     d_rd = np.maximum(np.linalg.norm(dev3 - ris, axis=1), 1.0)
     m = cfg.m_r * cfg.m_c
-    nlos = (rng.standard_normal((len(devices), m)) + 1j * rng.standard_normal((len(devices), m))) / math.sqrt(2)
     los = np.stack([_steering((dev3[k] - ris)[:2] / d_rd[k], cfg) for k in range(len(devices))])
-    h_rd = np.sqrt(cfg.alpha_0 * d_rd ** -cfg.k3)[:, None] * (math.sqrt(cfg.r_rd / (cfg.r_rd + 1)) * los
-                                                            + math.sqrt(1 / (cfg.r_rd + 1)) * nlos)
-    cascade = h_rd * h_ur
+    amplitude = np.sqrt(cfg.alpha_0 * d_rd ** -cfg.k3)
+    los = (amplitude * math.sqrt(cfg.r_rd / (cfg.r_rd + 1)))[:, None] * los
+    scale = amplitude * math.sqrt(1 / (cfg.r_rd + 1))
+    g_n = (rng.standard_normal(m) + 1j * rng.standard_normal(m)) / math.sqrt(2)
+    cascade_n = (los[n] + scale[n] * g_n) * h_ur
     if cfg.phase == "optimal":
-        levels = _optimal(h_ud[n], cascade[n], cfg.bits)
+        levels = _optimal(h_ud[n], cascade_n, cfg.bits)
     else:
-        levels = _ao(h_ud[n], cascade[n], cfg.bits, cfg.ao_iters, rng)
-    phi = np.exp(2j * np.pi * levels / 2**cfg.bits)
-    gain = np.abs(h_ud + cascade @ phi) ** 2
+        levels = _ao(h_ud[n], cascade_n, cfg.bits, cfg.ao_iters, rng)
+    weights = h_ur * np.exp(2j * np.pi * levels / 2**cfg.bits)
+    z = (rng.standard_normal(len(devices)) + 1j * rng.standard_normal(len(devices))) / math.sqrt(2)
+    reflected = los @ weights + scale * np.linalg.norm(weights) * z
+    reflected[n] = cascade_n @ np.exp(2j * np.pi * levels / 2**cfg.bits)
+    gain = np.abs(h_ud + reflected) ** 2
     available = np.minimum(cfg.e_max, energy + delta * cfg.eta * cfg.p_u * gain)
     need = (cfg.t_d - delta) * cfg.p_d
     transmits = available[n] >= need
@@ -116,7 +120,7 @@ def numpy_step(state, action, cfg, rng):
 
 
 def numpy_steps_per_second(cfg, env, envs, slots, rng):
-    states = [(np.zeros(2), np.ones(cfg.n_devices), np.full(cfg.n_devices, cfg.e_max), env.device_positions[0].numpy())
+    states = [(np.zeros(2), np.ones(cfg.n_devices), np.full(cfg.n_devices, cfg.e_max), env.device_positions.numpy())
               for _ in range(envs)]
     low = np.tile([-cfg.a_max, -cfg.a_max, 0.0], cfg.n_devices)
     high = np.tile([cfg.a_max, cfg.a_max, cfg.t_d], cfg.n_devices)

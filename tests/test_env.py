@@ -213,3 +213,28 @@ def test_observation_is_normalised_state_and_device_offsets():
     last = paper.rollout(7)["next"][:, -1]
     eq23 = torch.cat([last["uav_position"] / 400.0, last["aoi"] / cfg.n_slots, last["energy"] / cfg.e_max], -1)
     assert torch.allclose(last["observation"], eq23)
+
+
+def test_reduced_draw_of_unscheduled_devices_has_the_full_channel_distribution():
+    """Only the scheduled device's scattered vector is drawn in full; the others' reflected sum is
+    drawn as one complex normal. With fixed phases, compare against full Monte Carlo."""
+    from ris_torchrl.envs import channels
+
+    cfg = SystemConfig(n_devices=2, device_positions=[[180.0, 230.0], [240.0, 170.0]], phase="fixed")
+    batch = 40_000
+    env = RISUAVEnv(cfg, batch_size=(batch,), seed=0)
+    position = torch.tensor([205.0, 195.0]).expand(batch, 2)
+    gain = env._gains(position, torch.zeros(batch, dtype=torch.long))[:, 1]  # device 1 not scheduled
+
+    gen = torch.Generator().manual_seed(1)
+    uav = torch.tensor([205.0, 195.0, cfg.h_u])
+    ris = torch.tensor(cfg.ris_positions[0])
+    device = torch.tensor([[240.0, 170.0, 0.0]])
+    h_direct = channels.direct_channel(channels.distance(uav, device[0]).expand(batch),
+                                       channels.complex_normal((batch,), gen, "cpu"), cfg)
+    h_rd = channels.ris_device_channel(ris, device.expand(batch, 1, 3),
+                                       channels.complex_normal((batch, 1, 64), gen, "cpu"), cfg)[:, 0]
+    phi = channels.phase_shifts(torch.full((64,), 1), cfg.bits)
+    full = (h_direct + (h_rd * channels.uav_ris_channel(uav, ris, cfg) * phi).sum(-1)).abs().square()
+    assert gain.mean().item() == pytest.approx(full.mean().item(), rel=0.03)
+    assert gain.square().mean().item() == pytest.approx(full.square().mean().item(), rel=0.08)

@@ -7,7 +7,6 @@ from pathlib import Path
 TUTORIAL = Path(__file__).parents[1] / "docs" / "tutorials" / "pdqn_custom_env.py"
 
 
-
 def test_tutorial_runs():
     tutorial = runpy.run_path(str(TUTORIAL))
     result = tutorial["main"](320, learning_starts=160, updates_per_batch=4, eval_episodes=1)

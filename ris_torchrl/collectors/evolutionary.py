@@ -56,7 +56,7 @@ class EvolutionaryCollector(BaseCollector):
                  population: Sequence[nn.Module], *, generations: int = -1,
                  exploration: TensorDictModuleBase | None = None, mutation_rate: float = 0.9,
                  mutation_scale: float = 0.1, mutation_fraction: float = 0.1,
-                 action_key="action", action_value_key="action_value", seed: int | None = None):
+                 action_key: str = "action", action_value_key: str = "action_value", seed: int | None = None):
         super().__init__()
         psi = len(population)
         if psi < 2:

@@ -70,18 +70,28 @@ def uav_ris_channel(q_uav: torch.Tensor, q_ris: torch.Tensor, config: SystemConf
     return path_gain(d, config.k2, config).sqrt()[..., None] * a
 
 
-def ris_device_channel(q_ris: torch.Tensor, q_devices: torch.Tensor, nlos: torch.Tensor,
-                       config: SystemConfig) -> torch.Tensor:
-    """Rician RIS-IoTD channels h_RD, Eq. (4): shape (..., N, M).
+def ris_device_components(q_ris: torch.Tensor, q_devices: torch.Tensor,
+                          config: SystemConfig) -> tuple[torch.Tensor, torch.Tensor]:
+    """The two parts of the Rician RIS-IoTD channels, Eq. (4): h_RD = los + scale * g.
 
-    ``q_ris``: (..., 3), broadcast against ``q_devices``: (..., N, 3); ``nlos`` ~ CN(0, I_M).
+    ``q_ris``: (..., 3), broadcast against ``q_devices``: (..., N, 3). Returns the deterministic
+    part sqrt(alpha_0 d^-k3 r/(r+1)) a(u_RD), shape (..., N, M), and the scale
+    sqrt(alpha_0 d^-k3 /(r+1)) of the scattered part g ~ CN(0, I_M), shape (..., N).
     """
     d = distance(q_devices, q_ris[..., None, :])
     direction = (q_devices - q_ris[..., None, :])[..., :2] / d[..., None]
-    los = steering_vector(direction, config.m_r, config.m_c, config.spacing)
+    amplitude = path_gain(d, config.k3, config).sqrt()
     r = config.r_rd
-    small_scale = math.sqrt(r / (r + 1.0)) * los + math.sqrt(1.0 / (r + 1.0)) * nlos
-    return path_gain(d, config.k3, config).sqrt()[..., None] * small_scale
+    los = (amplitude * math.sqrt(r / (r + 1.0)))[..., None] * steering_vector(direction, config.m_r, config.m_c,
+                                                                            config.spacing)
+    return los, amplitude * math.sqrt(1.0 / (r + 1.0))
+
+
+def ris_device_channel(q_ris: torch.Tensor, q_devices: torch.Tensor, nlos: torch.Tensor,
+                       config: SystemConfig) -> torch.Tensor:
+    """Rician RIS-IoTD channels h_RD, Eq. (4): shape (..., N, M), with ``nlos`` ~ CN(0, I_M)."""
+    los, scale = ris_device_components(q_ris, q_devices, config)
+    return los + scale[..., None] * nlos
 
 
 def cascade_coefficients(h_rd: torch.Tensor, h_ur: torch.Tensor) -> torch.Tensor:

@@ -48,30 +48,33 @@ def ao(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int, iters: int = 5,
 
 
 def optimal(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.Tensor:
-    """Exact discrete optimum by sorting the M 2^b breakpoints and sweeping (spec section 3).
+    """Exact discrete optimum by sweeping the M 2^b breakpoints in order (spec section 3).
 
-    For a direction psi of the total, element m takes the level nearest psi - arg(c_m); that choice
-    steps up by one level at psi = arg(c_m) + (l + 1/2) 2 pi / 2^b. The optimum is the best of the
-    M 2^b configurations between consecutive breakpoints, visited with a running sum.
-    Cost O(M 2^b log(M 2^b)), vectorised over the batch.
+    For a direction psi of the total, element m takes the level nearest psi - arg(c_m); as psi
+    sweeps [0, 2 pi) that choice steps up by one level at M 2^b breakpoints, and the optimum is
+    the best of the configurations between consecutive breakpoints, visited with a running sum.
+    Element m's breakpoints are phi_m + j 2 pi / 2^b (j = 0, ..., 2^b - 1) with phi_m in
+    [0, 2 pi / 2^b), so sorting the M offsets phi_m orders all of them.
+    Cost O(M log M + M 2^b), vectorised over the batch.
     """
-    n_levels = 2**bits
+    n_levels, m = 2**bits, cascade.shape[-1]
     step = 2.0 * math.pi / n_levels
     theta = torch.angle(cascade)  # (..., M)
     start = torch.round(-theta / step).long() % n_levels  # levels at psi = 0
     unit = _levels(bits, cascade.device)
     total0 = h_direct + (cascade * unit[start]).sum(-1)
 
-    old = torch.arange(n_levels, device=cascade.device)
-    breakpoints = torch.remainder(theta[..., None] + (old + 0.5) * step, 2.0 * math.pi)
-    deltas = cascade[..., None] * (unit[(old + 1) % n_levels] - unit[old])  # (..., M, L)
-    order = breakpoints.flatten(-2).argsort(-1)
-    sums = total0[..., None] + deltas.flatten(-2).gather(-1, order).cumsum(-1)
-    best = sums.abs().argmax(-1, keepdim=True)  # last breakpoint index crossed
-
-    rank = torch.empty_like(order).scatter_(-1, order, torch.arange(order.shape[-1], device=order.device)
-                                            .expand_as(order).contiguous())
-    crossed = (rank <= best).view(*cascade.shape, n_levels).sum(-1)
+    offset = torch.remainder(theta + 0.5 * step, step)  # first breakpoint of each element
+    order = offset.argsort(-1)
+    rank = torch.empty_like(order).scatter_(-1, order, torch.arange(m, device=order.device).expand_as(order)
+                                            .contiguous())
+    crossing = torch.arange(n_levels, device=cascade.device)[:, None]
+    before = (start[..., None, :] + crossing) % n_levels  # (..., L, M): level before crossing j
+    deltas = cascade[..., None, :] * (unit[(before + 1) % n_levels] - unit[before])
+    deltas = deltas.gather(-1, order[..., None, :].expand_as(deltas))  # block j, elements in order
+    sums = total0[..., None] + deltas.flatten(-2).cumsum(-1)
+    best = sums.abs().argmax(-1, keepdim=True)  # index of the last breakpoint crossed
+    crossed = (torch.div(best - rank, m, rounding_mode="floor") + 1).clamp(0, n_levels)
     return (start + crossed) % n_levels
 
 

@@ -39,6 +39,7 @@ class RISUAVEnv(EnvBase):
         self.ris_positions = torch.tensor(cfg.ris_positions, dtype=torch.get_default_dtype(), device=self.device)
         fixed_layout = self._layout(torch.Generator().manual_seed(cfg.layout_seed), ())
         self.device_positions = fixed_layout.expand(*self.batch_size, cfg.n_devices, 2).clone()
+        self._ris_links()
         self._make_specs()
 
     # --- specs ------------------------------------------------------------------------------
@@ -94,6 +95,7 @@ class RISUAVEnv(EnvBase):
         if cfg.resample_layout:
             self.device_positions = self._blend(tensordict, self._layout(self.generator, shape),
                                                 self.device_positions)
+            self._ris_links()
         if cfg.random_start:
             start = torch.rand(*shape, 2, generator=self.generator, device=dev) * self._area
         else:
@@ -194,21 +196,46 @@ class RISUAVEnv(EnvBase):
         index = scheduled[..., None, None].expand(*scheduled.shape, 1, 2)
         return self.device_positions.gather(-2, index).squeeze(-2)
 
+    def _ris_links(self) -> None:
+        """Cache the parts of the RIS-IoTD links that only depend on the layout (Eq. 4), for every
+        RIS: LoS parts (*L, R, N, M), scattering scales (*L, R, N), and each device's serving RIS
+        (*L, N) (Remark 1); *L is () for the fixed layout, the batch for resampled ones."""
+        devices = channels.with_height(self.device_positions, 0.0)
+        ris = self.ris_positions.view(-1, *(1,) * (devices.dim() - 2), 3)  # (R, ..., 3)
+        los, scale = channels.ris_device_components(ris, devices.unsqueeze(0), self.config)
+        self._ris_los = los.movedim(0, -3)
+        self._ris_scale = scale.movedim(0, -2)
+        self._serving = channels.distance(devices[..., None, :], self.ris_positions).argmin(-1)
+
     def _gains(self, position: torch.Tensor, scheduled: torch.Tensor) -> torch.Tensor:
-        """Effective gains G_n (..., N) of all devices under the phases chosen for ``scheduled``."""
+        """Effective gains G_n (..., N) of all devices under the phases chosen for ``scheduled``.
+
+        Only the scheduled device's scattered RIS-IoTD vector g ~ CN(0, I_M) is drawn in full (the
+        phases are chosen on it). For every other device n the phases are independent of g_n, so
+        sum_m h_UR[m] phi_m g_n[m] ~ CN(0, norm(h_UR)^2) exactly and one draw per device suffices.
+        """
         cfg, gen, dev, shape = self.config, self.generator, self.device, self.batch_size
         n, m = cfg.n_devices, cfg.n_elements
         uav = channels.with_height(position, cfg.h_u)
         devices = channels.with_height(self.device_positions, 0.0)
         h_direct = channels.direct_channel(channels.distance(uav[..., None, :], devices),
                                            channels.complex_normal((*shape, n), gen, dev), cfg)
-        ris = channels.serving_ris(channels.with_height(self.position_of(scheduled), 0.0), self.ris_positions)
-        h_ur = channels.uav_ris_channel(uav, ris, cfg)
-        h_rd = channels.ris_device_channel(ris, devices, channels.complex_normal((*shape, n, m), gen, dev), cfg)
-        cascade = channels.cascade_coefficients(h_rd, h_ur)
+        serving = self._serving.expand(*shape, n).gather(-1, scheduled[..., None]).squeeze(-1)  # (...)
+        h_ur = channels.uav_ris_channel(uav, self.ris_positions[serving], cfg)  # (..., M)
+        los = self._ris_los.expand(*shape, *self._ris_los.shape[-3:])
+        los = los.gather(-3, serving[..., None, None, None].expand(*shape, 1, n, m)).squeeze(-3)  # (..., N, M)
+        scale = self._ris_scale.expand(*shape, *self._ris_scale.shape[-2:])
+        scale = scale.gather(-2, serving[..., None, None].expand(*shape, 1, n)).squeeze(-2)  # (..., N)
+
         pick = scheduled[..., None]
-        reflection = phases.configure(
-            cfg.phase, h_direct.gather(-1, pick).squeeze(-1),
-            cascade.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2),
-            cfg.bits, cfg.ao_iters, gen)
-        return channels.effective_gain(h_direct, cascade, reflection[..., None, :])
+        h_rd = los.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2) \
+            + scale.gather(-1, pick) * channels.complex_normal((*shape, m), gen, dev)
+        cascade = channels.cascade_coefficients(h_rd[..., None, :], h_ur).squeeze(-2)  # scheduled, (..., M)
+        h_direct_scheduled = h_direct.gather(-1, pick).squeeze(-1)
+        reflection = phases.configure(cfg.phase, h_direct_scheduled, cascade, cfg.bits, cfg.ao_iters, gen)
+
+        weights = h_ur * reflection  # h_UR[m] phi_m
+        reflected = (los @ weights[..., :, None]).squeeze(-1) + scale * torch.linalg.vector_norm(
+            weights, dim=-1, keepdim=True) * channels.complex_normal((*shape, n), gen, dev)
+        reflected = reflected.scatter(-1, pick, (cascade * reflection).sum(-1, keepdim=True))
+        return (h_direct + reflected).abs().square()
