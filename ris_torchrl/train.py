@@ -91,15 +91,15 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
                                 beta=algo.beta, generator=torch.Generator().manual_seed(cfg.seed))
     annealer = BetaAnnealer(buffer, trainer.generations * trainer.updates_per_generation) \
         if algo.prioritized else None
-    exploring_policy = TensorDictSequential(agent.policy, agent.exploration)
     if population:
         collector = EvolutionaryCollector(env, agent.actor, agent.critic, make_population(algo, env),
                                           exploration=agent.exploration,
                                           mutation_rate=algo.mutation_rate, mutation_scale=algo.mutation_scale,
                                           mutation_fraction=algo.mutation_fraction, seed=cfg.seed)
     else:
-        collector = Collector(env, exploring_policy, frames_per_batch=frames_per_generation, total_frames=-1,
-                              reset_at_each_iter=True)
+        collector = Collector(env, TensorDictSequential(agent.policy, agent.exploration),
+                              frames_per_batch=frames_per_generation, total_frames=-1, reset_at_each_iter=True,
+                              auto_register_policy_transforms=False)
 
     # --- resume ---------------------------------------------------------------------------------
     start, history = 0, []

@@ -230,7 +230,7 @@ class RISUAVEnv(EnvBase):
         pick = scheduled[..., None]
         h_rd = los.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2) \
             + scale.gather(-1, pick) * channels.complex_normal((*shape, m), gen, dev)
-        cascade = channels.cascade_coefficients(h_rd[..., None, :], h_ur).squeeze(-2)  # scheduled, (..., M)
+        cascade = h_rd * h_ur  # c_m = h_RD[m] h_UR[m] of the scheduled device (Eq. 7), (..., M)
         h_direct_scheduled = h_direct.gather(-1, pick).squeeze(-1)
         reflection = phases.configure(cfg.phase, h_direct_scheduled, cascade, cfg.bits, cfg.ao_iters, gen)
 
