@@ -1,4 +1,4 @@
-# The paper-scale run on this machine (about 10-15 minutes on 2 CPU cores for ipdqn).
+# The default run: 150 generations (638 s for ipdqn on 2 CPU cores, measured 2026-12-12).
 generations: 150         # episodes of the population (E_p of Algorithm 1)
 envs: 11                 # episodes per generation for methods without a population (= psi + 1)
 updates_per_generation: 100
