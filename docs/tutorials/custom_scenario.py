@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -38,25 +37,17 @@ SCENARIO = {
     "x_max": 600.0,
     "y_max": 600.0,
 }
-# Write the RIS coordinates as floats: Hydra checks nested lists against SystemConfig's
-# list[list[float]] and rejects integer entries ("Value 100 (int) is incompatible with type hint
-# 'float'"); scalars such as env.x_max=600 are converted.
 OVERRIDES = ["algo=greedy", "env.n_devices=15", "env.ris_positions=[[100.0,100.0,20.0],[300.0,300.0,20.0]]",
              "env.harvest=logistic", "env.x_max=600", "env.y_max=600", "trainer=smoke"]
 
 
-def ris_train() -> list[str]:
-    """The ``ris-train`` command of this Python environment (or ``python -m ris_torchrl.train``)."""
-    script = Path(sys.executable).with_name("ris-train")
-    if script.exists():
-        return [str(script)]
-    found = shutil.which("ris-train")
-    return [found] if found else [sys.executable, "-m", "ris_torchrl.train"]
+# ``ris-train`` of this Python environment, whichever way it was installed.
+RIS_TRAIN = [sys.executable, "-m", "ris_torchrl.train"]
 
 
 def from_cli(run_dir: Path) -> dict:
     """Route 1: the scenario as command-line overrides; returns the run's summary."""
-    command = [*ris_train(), *OVERRIDES, f"hydra.run.dir={run_dir}"]
+    command = [*RIS_TRAIN, *OVERRIDES, f"hydra.run.dir={run_dir}"]
     print("$", " ".join(command))  # in a shell, quote the ris_positions override
     subprocess.run(command, check=True)
     resolved = (run_dir / "config.yaml").read_text()  # the full config, every env field included

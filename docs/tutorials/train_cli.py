@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -32,13 +31,8 @@ QUICK = ["algo.population=2", "env.n_slots=8", "algo.hidden_sizes=[32,32]",
          "trainer.batch_size=8", "trainer.learning_starts=8", "trainer.progress=false"]
 
 
-def ris_train() -> list[str]:
-    """The ``ris-train`` command of this Python environment (or ``python -m ris_torchrl.train``)."""
-    script = Path(sys.executable).with_name("ris-train")
-    if script.exists():
-        return [str(script)]
-    found = shutil.which("ris-train")
-    return [found] if found else [sys.executable, "-m", "ris_torchrl.train"]
+# ``ris-train`` of this Python environment, whichever way it was installed.
+RIS_TRAIN = [sys.executable, "-m", "ris_torchrl.train"]
 
 
 # --8<-- [start:read_metrics]
@@ -57,7 +51,7 @@ def main(run_dir: str | Path | None = None, *, generations: int = 10, quick: boo
     run_dir = Path(run_dir) if run_dir is not None else Path(tempfile.mkdtemp(prefix="ipdqn-"))
 
     # --- 1. train: any config value can be overridden on the command line -----------------------
-    command = [*ris_train(), "algo=ipdqn", "trainer=smoke", f"trainer.generations={generations}",
+    command = [*RIS_TRAIN, "algo=ipdqn", "trainer=smoke", f"trainer.generations={generations}",
                f"seed={seed}", f"hydra.run.dir={run_dir}"]
     if quick:
         command += QUICK
