@@ -103,6 +103,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
 
     # --- resume ---------------------------------------------------------------------------------
     start, history = 0, []
+    selected = {"params": None, "val_return": float("-inf"), "generation": 0}  # by validation return
     if cfg.resume:
         state = checkpoint.load(cfg.resume)
         agent.load_state_dict(state["agent"])
@@ -114,15 +115,21 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         env.generator.set_state(state["env_generator"])
         torch.set_rng_state(state["torch_rng"])
         start, history = state["generation"], state["history"]
+        selected = {**state["selection"], "params": TensorDict(state["best_actor"], batch_size=[])}
 
     def best_actor():
         """Parameters of the fittest actor of the last generation (the RL actor without a population)."""
         return collector.best if population else actor_parameters(agent.actor.module)
 
+    def returned_actor():
+        """The policy the run returns: the best on the validation episodes so far."""
+        return selected["params"] if selected["params"] is not None else best_actor()
+
     def save_checkpoint(generation: int) -> None:
         checkpoint.save_atomic({
             "generation": generation, "history": history, "agent": agent.state_dict(),
-            "best_actor": best_actor().to_dict(),
+            "best_actor": returned_actor().to_dict(),
+            "selection": {"val_return": selected["val_return"], "generation": selected["generation"]},
             "buffer": buffer_state_dict(buffer), "annealer_steps": annealer.steps if annealer else 0,
             "collector": collector.state_dict() if population else {},
             "env_generator": env.generator.get_state(), "torch_rng": torch.get_rng_state(),
@@ -165,8 +172,16 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             for name in ("loss_value", "loss_actor"):
                 row[name] = sum(loss[name] for loss in losses) / len(losses) if losses else float("nan")
             if (generation + 1) % trainer.eval_every == 0 or generation + 1 == trainer.generations:
-                summary, _, _ = evaluate(greedy_policy(agent, best_actor()), system, trainer.eval_episodes, trainer.eval_seed)
+                # the fittest actor on validation episodes (for selection) and on the evaluation ones
+                candidate = best_actor()
+                validation, _, _ = evaluate(greedy_policy(agent, candidate), system, trainer.eval_episodes,
+                                            trainer.validation_seed)
+                summary, _, _ = evaluate(greedy_policy(agent, candidate), system, trainer.eval_episodes,
+                                         trainer.eval_seed)
+                row["val_return"] = validation["return"]
                 row.update({f"eval_{k}": summary[k] for k in ("aoi", "energy_per_slot", "upload_rate", "return")})
+                if validation["return"] > selected["val_return"]:
+                    selected = {"params": candidate, "val_return": validation["return"], "generation": generation + 1}
             history.append(row)
             for key, value in row.items():
                 logger.log_scalar(key, value, step=generation + 1)
@@ -183,7 +198,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         progress.close()
         signal.signal(signal.SIGINT, signal.default_int_handler)
     save_checkpoint(trainer.generations)
-    summary, rollout, eval_env = evaluate(greedy_policy(agent, best_actor()), system, trainer.eval_episodes, trainer.eval_seed)
+    summary, rollout, eval_env = evaluate(greedy_policy(agent, returned_actor()), system, trainer.eval_episodes,
+                                          trainer.eval_seed)
+    summary["selected_generation"] = selected["generation"]
     return finish(run_dir, algo.name, summary, rollout, eval_env, history)
 
 

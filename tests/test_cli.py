@@ -257,8 +257,15 @@ def test_every_algo_writes_its_run_directory(runs, algo):
     rows = read_metrics(run_dir)
     header = list(rows[0])
     assert "generation" in header and "eval_aoi" in header
-    # the last row's evaluation is the final one (same policy, same evaluation seed)
-    assert number(rows[-1]["eval_aoi"]) == pytest.approx(summary["aoi"], rel=1e-9)
+    if learner:
+        # the run returns the actor of best validation return; its final evaluation is the row's
+        # evaluation of the same actor (same deterministic protocol, same evaluation seed)
+        evaluated = [row for row in rows if row["val_return"] != ""]
+        chosen = max(evaluated, key=lambda row: number(row["val_return"]))
+        assert int(chosen["generation"]) == summary["selected_generation"]
+        assert number(chosen["eval_aoi"]) == pytest.approx(summary["aoi"], rel=1e-9)
+    else:  # the last row's evaluation is the final one
+        assert number(rows[-1]["eval_aoi"]) == pytest.approx(summary["aoi"], rel=1e-9)
     if learner:
         assert "best_fitness" in header and "mean_fitness" in header
         generations = list(range(1, GENERATIONS + 1))

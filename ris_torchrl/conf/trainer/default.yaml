@@ -9,6 +9,7 @@ explore_fraction: 0.5    # fraction of the generations over which epsilon anneal
 exploring_starts: true   # training episodes start anywhere in the area; evaluation uses env.uav_start
 eval_every: 10           # generations between evaluations of the best actor
 eval_episodes: 16
-eval_seed: 12345
+eval_seed: 12345          # evaluation episodes (the reported figures)
+validation_seed: 54321    # validation episodes: the run returns the actor best on these
 checkpoint_every: 10
 progress: true
