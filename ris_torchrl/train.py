@@ -56,12 +56,14 @@ def heuristic_policy(name: str, seed: int):
     return lambda env: RandomPolicy(env, seed=seed) if name == "random" else HEURISTICS[name](env)
 
 
-def greedy_policy(agent: Agent, actor_params=None):
-    """``env -> policy``: the deterministic hybrid policy with the given actor parameters."""
-    actor = copy.deepcopy(agent.actor)
-    if actor_params is not None:
-        actor_params.to_module(actor.module)
-    return lambda env: TensorDictSequential(actor, *agent.policy.module[1:])
+def greedy_policy(agent: Agent, actor_params, critic_params):
+    """``env -> policy``: the deterministic hybrid policy of the given actor and critic parameters
+    (the critic picks the discrete action, Eq. 30; P-DDPG's argmax of the scores ignores it)."""
+    actor, critic = copy.deepcopy(agent.actor), copy.deepcopy(agent.critic)
+    actor_params.to_module(actor.module)
+    critic_params.to_module(critic.module)
+    rest = [critic if module is agent.critic else module for module in agent.policy.module[1:]]
+    return lambda env: TensorDictSequential(actor, *rest)
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> dict:
@@ -103,7 +105,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
 
     # --- resume ---------------------------------------------------------------------------------
     start, history = 0, []
-    selected = {"params": None, "val_return": float("-inf"), "generation": 0}  # by validation return
+    selected = {"actor": None, "critic": None, "val_return": float("-inf"), "generation": 0}
     if cfg.resume:
         state = checkpoint.load(cfg.resume)
         agent.load_state_dict(state["agent"])
@@ -115,20 +117,25 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         env.generator.set_state(state["env_generator"])
         torch.set_rng_state(state["torch_rng"])
         start, history = state["generation"], state["history"]
-        selected = {**state["selection"], "params": TensorDict(state["best_actor"], batch_size=[])}
+        selected = {**state["selection"], "actor": TensorDict(state["best_actor"], batch_size=[]),
+                    "critic": TensorDict(state["best_critic"], batch_size=[])}
 
     def best_actor():
         """Parameters of the fittest actor of the last generation (the RL actor without a population)."""
         return collector.best if population else actor_parameters(agent.actor.module)
 
-    def returned_actor():
-        """The policy the run returns: the best on the validation episodes so far."""
-        return selected["params"] if selected["params"] is not None else best_actor()
+    def current():
+        """Actor and critic parameters of the current policy (the generation's fittest actor)."""
+        return best_actor(), actor_parameters(agent.critic.module)
+
+    def returned():
+        """Actor and critic parameters of the policy the run returns: the best on validation so far."""
+        return (selected["actor"], selected["critic"]) if selected["actor"] is not None else current()
 
     def save_checkpoint(generation: int) -> None:
         checkpoint.save_atomic({
             "generation": generation, "history": history, "agent": agent.state_dict(),
-            "best_actor": returned_actor().to_dict(),
+            "best_actor": returned()[0].to_dict(), "best_critic": returned()[1].to_dict(),
             "selection": {"val_return": selected["val_return"], "generation": selected["generation"]},
             "buffer": buffer_state_dict(buffer), "annealer_steps": annealer.steps if annealer else 0,
             "collector": collector.state_dict() if population else {},
@@ -173,15 +180,16 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
                 row[name] = sum(loss[name] for loss in losses) / len(losses) if losses else float("nan")
             if (generation + 1) % trainer.eval_every == 0 or generation + 1 == trainer.generations:
                 # the fittest actor on validation episodes (for selection) and on the evaluation ones
-                candidate = best_actor()
-                validation, _, _ = evaluate(greedy_policy(agent, candidate), system, trainer.eval_episodes,
+                actor, critic = current()
+                validation, _, _ = evaluate(greedy_policy(agent, actor, critic), system, trainer.eval_episodes,
                                             trainer.validation_seed)
-                summary, _, _ = evaluate(greedy_policy(agent, candidate), system, trainer.eval_episodes,
+                summary, _, _ = evaluate(greedy_policy(agent, actor, critic), system, trainer.eval_episodes,
                                          trainer.eval_seed)
                 row["val_return"] = validation["return"]
                 row.update({f"eval_{k}": summary[k] for k in ("aoi", "energy_per_slot", "upload_rate", "return")})
                 if validation["return"] > selected["val_return"]:
-                    selected = {"params": candidate, "val_return": validation["return"], "generation": generation + 1}
+                    selected = {"actor": actor, "critic": critic, "val_return": validation["return"],
+                                "generation": generation + 1}
             history.append(row)
             for key, value in row.items():
                 logger.log_scalar(key, value, step=generation + 1)
@@ -198,7 +206,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         progress.close()
         signal.signal(signal.SIGINT, signal.default_int_handler)
     save_checkpoint(trainer.generations)
-    summary, rollout, eval_env = evaluate(greedy_policy(agent, returned_actor()), system, trainer.eval_episodes,
+    summary, rollout, eval_env = evaluate(greedy_policy(agent, *returned()), system, trainer.eval_episodes,
                                           trainer.eval_seed)
     summary["selected_generation"] = selected["generation"]
     return finish(run_dir, algo.name, summary, rollout, eval_env, history)
@@ -298,8 +306,9 @@ def eval_main(argv: list[str] | None = None) -> None:
     agent = build_agent(algo, env, 1)
     agent.load_state_dict(state["agent"])
     actor = TensorDict(state["best_actor"], batch_size=[])
+    critic = TensorDict(state["best_critic"], batch_size=[])
     episodes = args.episodes or trainer.eval_episodes
-    summary, rollout, eval_env = evaluate(greedy_policy(agent, actor), system, episodes, trainer.eval_seed)
+    summary, rollout, eval_env = evaluate(greedy_policy(agent, actor, critic), system, episodes, trainer.eval_seed)
     summary = finish(run_dir / "eval", algo.name, summary, rollout, eval_env, state["history"])
     print(json.dumps(summary, indent=2))
 
