@@ -10,6 +10,7 @@ The run directory receives ``config.yaml``, ``metrics.csv`` (one row per generat
 
 from __future__ import annotations
 
+import argparse
 import copy
 import csv
 import json
@@ -32,11 +33,11 @@ from tqdm import tqdm
 
 from . import checkpoint
 from .agents import HEURISTICS, Agent, build_agent, make_population, update
-from .policies import RandomPolicy
 from .collectors import EvolutionaryCollector, actor_parameters
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate, save_trajectory
 from .plotting import plot_curves
+from .policies import RandomPolicy
 from .replay import BetaAnnealer, buffer_state_dict, load_buffer_state_dict, make_replay_buffer
 
 ConfigStore.instance().store(group="env", name="system", node=SystemConfig)
@@ -133,9 +134,10 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         return (selected["actor"], selected["critic"]) if selected["actor"] is not None else current()
 
     def save_checkpoint(generation: int) -> None:
+        actor, critic = returned()
         checkpoint.save_atomic({
             "generation": generation, "history": history, "agent": agent.state_dict(),
-            "best_actor": returned()[0].to_dict(), "best_critic": returned()[1].to_dict(),
+            "best_actor": actor.to_dict(), "best_critic": critic.to_dict(),
             "selection": {"val_return": selected["val_return"], "generation": selected["generation"]},
             "buffer": buffer_state_dict(buffer), "annealer_steps": annealer.steps if annealer else 0,
             "collector": collector.state_dict() if population else {},
@@ -292,8 +294,6 @@ def main(cfg: DictConfig) -> None:
 def eval_main(argv: list[str] | None = None) -> None:
     """``ris-eval <run dir or checkpoint>``: re-evaluate a trained policy with the run's protocol;
     writes summary.json, trajectory.png and convergence.png into ``<run dir>/eval``."""
-    import argparse
-
     parser = argparse.ArgumentParser(description=eval_main.__doc__.splitlines()[0])
     parser.add_argument("path", help="a run directory or its checkpoint.pt")
     parser.add_argument("--episodes", type=int, default=None, help="evaluation episodes (default: the run's)")

@@ -20,9 +20,14 @@ def distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
     return torch.linalg.vector_norm(a - b, dim=-1).clamp_min(REFERENCE_DISTANCE)
 
 
+def serving_ris_index(point: torch.Tensor, ris_positions: torch.Tensor) -> torch.Tensor:
+    """Index (...) of the RIS nearest ``point`` (..., 3): it serves the slot (Remark 1)."""
+    return distance(point[..., None, :], ris_positions).argmin(-1)
+
+
 def serving_ris(point: torch.Tensor, ris_positions: torch.Tensor) -> torch.Tensor:
-    """Position (..., 3) of the RIS nearest ``point`` (..., 3): it serves the slot (Remark 1)."""
-    return ris_positions[distance(point[..., None, :], ris_positions).argmin(-1)]
+    """Position (..., 3) of the RIS nearest ``point`` (..., 3)."""
+    return ris_positions[serving_ris_index(point, ris_positions)]
 
 
 def with_height(xy: torch.Tensor, height: float) -> torch.Tensor:

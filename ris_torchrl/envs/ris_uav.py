@@ -20,7 +20,8 @@ class RISUAVEnv(EnvBase):
     Action: ``("action", "discrete")`` the scheduled IoTD n in [0, N) and ``("action", "params")``
     the N concatenated blocks (a_x [m], a_y [m], delta [s]); block k sits at [3k, 3k + 3) and only
     the scheduled device's block is used. Observation (Eq. 23): UAV position / area, AoI / T,
-    energy / E_max, then (``observe_offsets``) each device's offset from the UAV / area. Raw ``uav_position`` (m), ``aoi``, ``energy`` (J) and the slot metrics
+    energy / E_max, then (``observe_offsets``) each device's offset from the UAV / area. Raw
+    ``uav_position`` (m), ``aoi``, ``energy`` (J) and the slot metrics
     ``uav_energy`` (J), ``aoi_mean``, ``uploaded``, ``clipped`` are in every step's output.
     Episodes are truncated after T slots. The env draws all its randomness (fading, AO starts,
     random phases, random starts and layouts) from its own ``generator``, seeded by ``seed``.
@@ -198,14 +199,14 @@ class RISUAVEnv(EnvBase):
 
     def _ris_links(self) -> None:
         """Cache the parts of the RIS-IoTD links that only depend on the layout (Eq. 4), for every
-        RIS: LoS parts (*L, R, N, M), scattering scales (*L, R, N), and each device's serving RIS
-        (*L, N) (Remark 1); *L is () for the fixed layout, the batch for resampled ones."""
+        RIS: LoS parts (..., R, N, M), scattering scales (..., R, N), and each device's serving RIS
+        (..., N) (Remark 1). Recomputed only when the layout changes."""
         devices = channels.with_height(self.device_positions, 0.0)
         ris = self.ris_positions.view(-1, *(1,) * (devices.dim() - 2), 3)  # (R, ..., 3)
         los, scale = channels.ris_device_components(ris, devices.unsqueeze(0), self.config)
         self._ris_los = los.movedim(0, -3)
         self._ris_scale = scale.movedim(0, -2)
-        self._serving = channels.distance(devices[..., None, :], self.ris_positions).argmin(-1)
+        self._serving = channels.serving_ris_index(devices, self.ris_positions)
 
     def _gains(self, position: torch.Tensor, scheduled: torch.Tensor) -> torch.Tensor:
         """Effective gains G_n (..., N) of all devices under the phases chosen for ``scheduled``.
