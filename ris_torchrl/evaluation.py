@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 from collections.abc import Callable
 from pathlib import Path
 
@@ -27,7 +28,17 @@ def evaluate(make_policy: Callable[[RISUAVEnv], Callable], config: SystemConfig,
 
 
 def save_trajectory(rollout: TensorDictBase, env: RISUAVEnv, file: str | Path, title: str) -> Path:
-    """Plot the UAV path of the first episode of ``rollout`` with its uploads."""
+    """Plot the UAV path of the first episode of ``rollout`` with its uploads, and write it beside
+    the figure as ``<file>.csv`` (slot, x and y in m after the slot, scheduled device, uploaded)."""
+    file = Path(file)
     path = torch.cat([rollout["uav_position"][0, :1], rollout["next", "uav_position"][0]])
-    return plot_trajectory(path, env.device_positions[0], env.config, file, title=title,
-                           uploads=rollout["next", "uploaded"][0])
+    uploads = rollout["next", "uploaded"][0].reshape(-1)
+    scheduled = torch.cat([torch.full((1,), -1), rollout["action", "discrete"][0].reshape(-1).long()])
+    done = torch.cat([torch.zeros(1, dtype=torch.long), uploads.long()])
+    file.parent.mkdir(parents=True, exist_ok=True)
+    with file.with_suffix(".csv").open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(["slot", "x", "y", "device", "uploaded"])
+        for slot, ((x, y), device, up) in enumerate(zip(path.tolist(), scheduled.tolist(), done.tolist())):
+            writer.writerow([slot, x, y, device, up])
+    return plot_trajectory(path, env.device_positions[0], env.config, file, title=title, uploads=uploads)

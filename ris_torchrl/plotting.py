@@ -16,13 +16,24 @@ from .envs.config import SystemConfig  # noqa: E402
 def plot_trajectory(path: torch.Tensor, devices: torch.Tensor, config: SystemConfig, file: str | Path,
                     title: str = "UAV trajectory", uploads: torch.Tensor | None = None) -> Path:
     """Save the UAV path (T + 1, 2) over the devices (N, 2) and RIS positions; marks uploads (T,)."""
+    return plot_trajectories({"UAV": path}, devices, config, file, title,
+                             None if uploads is None else {"UAV": uploads})
+
+
+def plot_trajectories(paths: dict[str, torch.Tensor], devices: torch.Tensor, config: SystemConfig,
+                      file: str | Path, title: str = "UAV trajectories",
+                      uploads: dict[str, torch.Tensor] | None = None, pdf: bool = False) -> Path:
+    """Save named UAV paths (T + 1, 2) in m over the devices (N, 2) and RIS positions, each path's
+    uploads (T,) marked where given; ``pdf`` also writes the figure as PDF."""
     fig, ax = plt.subplots(figsize=(5, 5))
-    path, devices = path.cpu(), devices.cpu()
-    ax.plot(path[:, 0], path[:, 1], "-", color="tab:blue", lw=1.2, label="UAV")
-    ax.plot(*path[0], "o", color="tab:blue", ms=7, label="start")
-    if uploads is not None:
-        done = path[1:][uploads.cpu().bool()]
-        ax.plot(done[:, 0], done[:, 1], ".", color="tab:green", ms=8, label="upload")
+    devices = devices.cpu()
+    for (name, path), color in zip(paths.items(), plt.rcParams["axes.prop_cycle"].by_key()["color"]):
+        path = torch.as_tensor(path).cpu()
+        ax.plot(path[:, 0], path[:, 1], "-", color=color, lw=1.2, label=name)
+        ax.plot(*path[0], "o", color=color, ms=7)
+        if uploads is not None and name in uploads:
+            done = path[1:][torch.as_tensor(uploads[name]).cpu().bool()]
+            ax.plot(done[:, 0], done[:, 1], ".", color=color, ms=8, mec="tab:green", mew=1.5)
     ax.scatter(devices[:, 0], devices[:, 1], marker="^", color="tab:red", s=60, label="IoTD", zorder=3)
     for n, (x, y) in enumerate(devices.tolist()):
         ax.annotate(str(n), (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
@@ -31,7 +42,7 @@ def plot_trajectory(path: torch.Tensor, devices: torch.Tensor, config: SystemCon
     ax.set(xlim=(0, config.x_max), ylim=(0, config.y_max), xlabel="x (m)", ylabel="y (m)", title=title,
            aspect="equal")
     ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
-    return _save(fig, file)
+    return save_figure(fig, file, pdf)
 
 
 def plot_curves(x, curves: dict[str, list[float]], file: str | Path, xlabel: str = "generation") -> Path:
@@ -41,13 +52,16 @@ def plot_curves(x, curves: dict[str, list[float]], file: str | Path, xlabel: str
         ax.plot(x, values, "-", lw=1.4)
         ax.set(xlabel=xlabel, ylabel=name)
         ax.grid(alpha=0.3)
-    return _save(fig, file)
+    return save_figure(fig, file)
 
 
-def _save(fig, file) -> Path:
+def save_figure(fig, file: str | Path, pdf: bool = False) -> Path:
+    """Save ``fig`` as PNG at ``file`` (and as PDF beside it if ``pdf``) and close it."""
     file = Path(file)
     file.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(file, dpi=110)
+    fig.savefig(file, dpi=100)
+    if pdf:
+        fig.savefig(file.with_suffix(".pdf"))
     plt.close(fig)
     return file

@@ -280,6 +280,8 @@ def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
 @hydra.main(config_path="conf", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> None:
     cfg, run_dir = resolve_resume(cfg)
+    if cfg.threads:
+        torch.set_num_threads(cfg.threads)
     try:
         summary = train(cfg, run_dir)
     except ValueError as error:  # a bad parameter: say which, without a traceback

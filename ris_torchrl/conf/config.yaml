@@ -12,6 +12,7 @@ defaults:
 
 seed: 0
 device: cpu
+threads: null           # torch intra-op threads (null: torch's default; experiments use 1 per run)
 resume: null             # a run directory (or checkpoint file) to continue
 
 hydra:
@@ -22,3 +23,6 @@ hydra:
     subdir: ${hydra.job.override_dirname}
   job:
     chdir: false
+    config:
+      override_dirname:   # run directories of a sweep are named by the swept values only
+        exclude_keys: [experiment, launcher, hydra.launcher.n_jobs, trainer.progress]

@@ -1,0 +1,18 @@
+# @package _global_
+# compare: average AoI and UAV energy per slot of every method on the default scenario
+# (the paper's figure of the methods' objective values), and the learners' convergence.
+#   ris-train -m +experiment=compare   then   ris-report multirun/compare/<time>
+defaults:
+  - /launcher: local
+trainer:
+  generations: 25
+report:
+  figures: [bars, convergence]
+  x: algo.name
+hydra:
+  sweep:
+    dir: multirun/compare/${now:%Y-%m-%d_%H-%M-%S}
+  sweeper:
+    params:
+      algo: ipdqn,gapdqn,pdqn,mpdqn,pddpg,random,fixed,greedy
+      seed: range(5)

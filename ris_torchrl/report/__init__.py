@@ -1,0 +1,75 @@
+"""``ris-report``: aggregate the run directories of one or more ``ris-train -m`` sweeps into a
+results table (CSV and Markdown) and the experiment's figures (PNG and PDF).
+
+    ris-report multirun/compare/2026-12-12_03-16-40            # writes <sweep dir>/report/
+    ris-report multirun/zmin/<a> multirun/zmin/<b> --out docs/results/zmin
+
+What to draw comes from the experiment's ``report`` block (``conf/experiment/*.yaml``): ``figures``
+(bars, sweep, convergence, trajectory, pareto), ``x`` (the config path on the x axis), ``series``
+(config paths that name a curve; default ``algo.name``), ``xlabel`` and ``logx``. Partial sweeps
+are reported as they stand, and the runs still missing are listed.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from . import figures
+from .runs import Run, collect, expected_runs, sweep_config
+from .stats import summarize, t_quantile
+from .tables import group_runs, results_table, write_tables
+
+__all__ = ["Run", "collect", "expected_runs", "main", "report", "summarize", "t_quantile"]
+
+
+def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
+    """Write ``results.csv``, ``results.md`` and the figures of the sweeps into ``out``; returns the table rows."""
+    settings = OmegaConf.to_container(sweep_config(sweep_dirs[0]).get("report") or {})
+    series = settings.get("series", "algo.name")
+    series = [series] if isinstance(series, str) else list(series)
+    x = settings.get("x")
+    keys = list(dict.fromkeys(series + ([x] if x else [])))
+    runs, missing, asked = collect(sweep_dirs)
+    hints: dict[str, list[str]] = {}
+    for key in keys:
+        for candidate in (key, key.split(".")[0]):
+            values = [run[candidate] for sweep in sweep_dirs for run in expected_runs(sweep) if candidate in run]
+            if values:
+                hints[key] = list(dict.fromkeys(values))
+                break
+    groups = group_runs(runs, keys, hints)
+    rows = results_table(groups, keys)
+    write_tables(rows, keys, missing, asked, out)
+    if rows:
+        for figure in settings.get("figures", ["bars"]):
+            if figure == "bars":
+                figures.bars(rows, keys, x or keys[0], out)
+            elif figure == "sweep":
+                figures.sweep(rows, keys, x, out, settings.get("xlabel"), settings.get("logx", False))
+            elif figure == "pareto":
+                figures.pareto(rows, keys, x, out)
+            elif figure == "trajectory":
+                figures.trajectory(groups, keys, out)
+            elif figure == "convergence":
+                figures.convergence(group_runs(runs, series, hints), series, out)
+            else:
+                raise ValueError(f"report.figures has {figure!r}: allowed bars, sweep, convergence, "
+                                 "trajectory, pareto")
+    return rows
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="ris-report", description=__doc__.splitlines()[0])
+    parser.add_argument("sweeps", nargs="+", type=Path, help="sweep directories (each holds multirun.yaml)")
+    parser.add_argument("--out", type=Path, default=None, help="output directory (default: <first sweep>/report)")
+    args = parser.parse_args(argv)
+    out = args.out or args.sweeps[0] / "report"
+    try:
+        report(args.sweeps, out)
+    except FileNotFoundError as error:
+        parser.error(str(error))
+    print((out / "results.md").read_text())
+    print(f"written to {out}")

@@ -1,0 +1,144 @@
+"""The report's figures (PNG and PDF): mean over seeds with 95 % confidence bars or bands."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import matplotlib.pyplot as plt
+import numpy as np
+import torch
+
+from ..envs import RISUAVEnv
+from ..plotting import plot_trajectories, save_figure
+from ..train import system_config
+from .runs import Run
+from .stats import summarize
+
+PANELS = {"aoi": "average AoI (slots)", "energy_per_slot": "UAV energy per slot (J)"}
+CURVES = {"eval_return": "evaluation return", "eval_aoi": "evaluation average AoI (slots)",
+          "eval_energy_per_slot": "evaluation UAV energy per slot (J)"}
+
+
+def _label(keys: list[str], values: tuple) -> str:
+    text = [f"{v:g}" if isinstance(v, float) else str(v) for v in values]
+    if len(keys) == 1:
+        return text[0]
+    return ", ".join(f"{key.split('.')[-1]}={value}" for key, value in zip(keys, text))
+
+
+def _series(rows: list[dict], series_keys: list[str]) -> dict[str, list[dict]]:
+    grouped: dict[str, list[dict]] = {}
+    for row in rows:
+        grouped.setdefault(_label(series_keys, tuple(row[k] for k in series_keys)), []).append(row)
+    return grouped
+
+
+def _ci(values) -> np.ndarray:
+    return np.nan_to_num(np.asarray(values, dtype=float))  # no bar where a CI is undefined (one seed)
+
+
+def bars(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
+    """Grouped bars of AoI and energy per x category (one bar per series), 95 % CI error bars."""
+    series = _series(rows, [k for k in keys if k != x] or [x])
+    categories = list(dict.fromkeys(_label([x], (row[x],)) for row in rows))
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(max(6.0, 1.0 * len(categories)) * 1.6, 3.6))
+    width = 0.8 / len(series)
+    for ax, (metric, label) in zip(axes, PANELS.items()):
+        for k, (name, members) in enumerate(series.items()):
+            at = {_label([x], (row[x],)): row for row in members}
+            positions = [i + (k - (len(series) - 1) / 2) * width for i, c in enumerate(categories) if c in at]
+            chosen = [at[c] for c in categories if c in at]
+            ax.bar(positions, [r[f"{metric}_mean"] for r in chosen], width,
+                   yerr=_ci([r[f"{metric}_ci95"] for r in chosen]), capsize=3,
+                   label=name if len(series) > 1 else None)
+        ax.set_xticks(range(len(categories)), categories, rotation=30, ha="right")
+        ax.set(ylabel=label, xlabel=x)
+        ax.grid(axis="y", alpha=0.3)
+        if len(series) > 1:
+            ax.legend(fontsize=8)
+    return save_figure(fig, out / "bars.png", pdf=True)
+
+
+def sweep(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | None = None,
+          logx: bool = False) -> Path:
+    """AoI and energy against ``x``, one line per series, 95 % CI bands."""
+    series = _series(rows, [k for k in keys if k != x])
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(10, 3.8))
+    for ax, (metric, label) in zip(axes, PANELS.items()):
+        for name, members in series.items():
+            members = sorted(members, key=lambda r: r[x])
+            xs = np.array([r[x] for r in members], dtype=float)
+            mean = np.array([r[f"{metric}_mean"] for r in members])
+            ci = _ci([r[f"{metric}_ci95"] for r in members])
+            ax.plot(xs, mean, "o-", ms=4, label=name)
+            ax.fill_between(xs, mean - ci, mean + ci, alpha=0.2)
+        ax.set(xlabel=xlabel or x, ylabel=label, xscale="log" if logx else "linear")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    return save_figure(fig, out / "sweep.png", pdf=True)
+
+
+def convergence(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> Path | None:
+    """Evaluation return, AoI and energy against generation per group (runs with at least two
+    evaluations), mean across seeds with 95 % CI bands; None if no group has curves."""
+    fig, axes = plt.subplots(1, len(CURVES), figsize=(13, 3.6))
+    drawn = False
+    for group, members in groups.items():
+        curves = [[row for row in run.metrics if "eval_return" in row] for run in members]
+        generations = sorted(set.intersection(*[{row["generation"] for row in curve} for curve in curves]))
+        if len(generations) < 2:
+            continue
+        drawn = True
+        for ax, (column, label) in zip(axes, CURVES.items()):
+            stats = [summarize([next(r[column] for r in curve if r["generation"] == g) for curve in curves])
+                     for g in generations]
+            mean = np.array([s["mean"] for s in stats])
+            ci = _ci([s["ci95"] for s in stats])
+            ax.plot(generations, mean, "-", lw=1.4, label=_label(keys, group))
+            ax.fill_between(generations, mean - ci, mean + ci, alpha=0.2)
+            ax.set(xlabel="generation", ylabel=label)
+            ax.grid(alpha=0.3)
+    if not drawn:
+        plt.close(fig)
+        return None
+    axes[0].legend(fontsize=8)
+    return save_figure(fig, out / "convergence.png", pdf=True)
+
+
+def trajectory(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> Path:
+    """The first evaluation episode's UAV path of each group's lowest-seed run, on one map."""
+    paths, uploads = {}, {}
+    for group, members in groups.items():
+        run = min(members, key=lambda r: r.config.seed)
+        with (run.directory / "trajectory.csv").open() as stream:
+            table = list(csv.DictReader(stream))
+        name = _label(keys, group)
+        paths[name] = torch.tensor([[float(r["x"]), float(r["y"])] for r in table])
+        uploads[name] = torch.tensor([int(r["uploaded"]) for r in table[1:]])
+    first = next(iter(groups.values()))[0]
+    env = RISUAVEnv(system_config(first.config), batch_size=(1,))
+    return plot_trajectories(paths, env.device_positions[0], env.config, out / "trajectory.png",
+                             title="evaluation episode 0 (dots: uploads)", uploads=uploads, pdf=True)
+
+
+def pareto(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
+    """Average AoI against UAV energy per slot, each series a line through its x values (annotated),
+    95 % CI bars on both axes; the non-dominated points ringed."""
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for name, members in _series(rows, [k for k in keys if k != x]).items():
+        members = sorted(members, key=lambda r: r[x])
+        energy = [r["energy_per_slot_mean"] for r in members]
+        aoi = [r["aoi_mean"] for r in members]
+        ax.errorbar(energy, aoi, xerr=_ci([r["energy_per_slot_ci95"] for r in members]),
+                    yerr=_ci([r["aoi_ci95"] for r in members]), fmt="o-", ms=4, capsize=2, label=name)
+        if len({(round(e, 6), round(a, 6)) for e, a in zip(energy, aoi)}) > 1:
+            for r, e, a in zip(members, energy, aoi):
+                ax.annotate(f"{r[x]:g}", (e, a), textcoords="offset points", xytext=(4, 4), fontsize=7)
+    points = [(r["energy_per_slot_mean"], r["aoi_mean"]) for r in rows]
+    front = [p for p in points if not any(q[0] <= p[0] and q[1] <= p[1] and q != p for q in points)]
+    ax.scatter(*zip(*front), s=160, facecolors="none", edgecolors="black", label="non-dominated")
+    ax.set(xlabel=PANELS["energy_per_slot"], ylabel=PANELS["aoi"], title=f"labels: {x}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return save_figure(fig, out / "pareto.png", pdf=True)

@@ -1,0 +1,94 @@
+"""The runs of Hydra sweeps: which were asked for (``multirun.yaml``), which finished (``summary.json``)."""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from omegaconf import DictConfig, OmegaConf
+
+SEED_KEY = "seed"
+
+
+@dataclass
+class Run:
+    """One finished run directory: its identifying overrides, resolved config, summary and metrics rows."""
+
+    directory: Path
+    overrides: dict[str, str]
+    config: DictConfig
+    summary: dict
+    metrics: list[dict[str, float]] = field(default_factory=list)
+
+    def value(self, path: str):
+        """The resolved config value at ``path`` (e.g. ``algo.name``, ``env.z_min``)."""
+        return OmegaConf.select(self.config, path)
+
+
+def _parse(overrides: list[str]) -> dict[str, list[str]]:
+    """key -> values, as Hydra's basic sweeper expands them (a later override of a key wins)."""
+    expanded: dict[str, list[str]] = {}
+    for override in OverridesParser.create().parse_overrides(overrides):
+        key = override.get_key_element()
+        if override.is_sweep_override():
+            expanded[key] = list(override.sweep_string_iterator())
+        else:
+            expanded[key] = [override.get_value_element_as_str()]
+    return expanded
+
+
+def sweep_config(sweep_dir: Path) -> DictConfig:
+    """The composed config of a sweep (``multirun.yaml``, written by Hydra when the sweep starts)."""
+    file = Path(sweep_dir) / "multirun.yaml"
+    if not file.is_file():
+        raise FileNotFoundError(f"{file} not found: pass the directory of a `ris-train -m` sweep")
+    return OmegaConf.load(file)
+
+
+def expected_runs(sweep_dir: Path) -> list[dict[str, str]]:
+    """Every run the sweep asked for, as key -> value strings (the sweeper's product)."""
+    hydra = sweep_config(sweep_dir).hydra
+    params = hydra.sweeper.get("params") or {}
+    expanded = _parse([f"{key}={value}" for key, value in params.items()] + list(hydra.overrides.task))
+    keys = list(expanded)
+    return [dict(zip(keys, values)) for values in itertools.product(*expanded.values())]
+
+
+def _read_metrics(file: Path) -> list[dict[str, float]]:
+    if not file.is_file():
+        return []
+    with file.open() as stream:
+        return [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(stream)]
+
+
+def finished_runs(sweep_dir: Path) -> list[Run]:
+    """The run directories under ``sweep_dir`` that hold a ``summary.json``."""
+    runs = []
+    for summary in sorted(Path(sweep_dir).glob("**/summary.json")):
+        directory = summary.parent
+        overrides_file = directory / ".hydra" / "overrides.yaml"
+        if not overrides_file.is_file():  # e.g. ris-eval's <run>/eval
+            continue
+        overrides = {k: v[0] for k, v in _parse(list(OmegaConf.load(overrides_file))).items()}
+        runs.append(Run(directory, overrides, OmegaConf.load(directory / "config.yaml"),
+                        json.loads(summary.read_text()), _read_metrics(directory / "metrics.csv")))
+    return runs
+
+
+def collect(sweep_dirs: list[Path]) -> tuple[list[Run], list[dict[str, str]], int]:
+    """Finished runs of one or more sweeps, the runs they asked for that have not finished, and
+    the number asked for."""
+    runs, missing, asked = [], [], 0
+    for sweep_dir in sweep_dirs:
+        done = finished_runs(sweep_dir)
+        expected = expected_runs(sweep_dir)
+        asked += len(expected)
+        finished = [run.overrides for run in done]
+        missing += [run for run in expected
+                    if not any(all(other.get(k) == v for k, v in run.items()) for other in finished)]
+        runs += done
+    return runs, missing, asked

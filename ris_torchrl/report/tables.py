@@ -1,0 +1,73 @@
+"""Results tables: runs grouped by the swept values, each metric's mean and 95 % CI across seeds."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+from .runs import Run
+from .stats import summarize
+
+METRICS = {"aoi": ("average AoI (slots)", 2), "energy_per_slot": ("UAV energy per slot (J)", 1),
+           "upload_rate": ("upload rate", 3), "return": ("return", 0)}
+
+
+def _sort_key(value, hints: list[str]):
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return (0, float(value), "")
+    text = str(value)
+    return (1, hints.index(text) if text in hints else len(hints), text)
+
+
+def group_runs(runs: list[Run], keys: list[str], hints: dict[str, list[str]]) -> dict[tuple, list[Run]]:
+    """Runs grouped by their config values at ``keys``, groups ordered numerically or as the sweep
+    listed the values (``hints``: key -> value strings in sweep order)."""
+    groups: dict[tuple, list[Run]] = {}
+    for run in runs:
+        groups.setdefault(tuple(run.value(key) for key in keys), []).append(run)
+    order = sorted(groups, key=lambda group: [_sort_key(v, hints.get(k, [])) for k, v in zip(keys, group)])
+    return {group: groups[group] for group in order}
+
+
+def results_table(groups: dict[tuple, list[Run]], keys: list[str]) -> list[dict]:
+    """One row per group: its key values, the number of seeds n, and each metric's mean, std and ci95."""
+    rows = []
+    for group, members in groups.items():
+        row = dict(zip(keys, group))
+        row["n"] = len(members)
+        for metric in METRICS:
+            stats = summarize([run.summary[metric] for run in members if metric in run.summary])
+            row.update({f"{metric}_{name}": stats[name] for name in ("mean", "std", "ci95")})
+        rows.append(row)
+    return rows
+
+
+def _value(value) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def _cell(mean: float, ci: float, digits: int) -> str:
+    return f"{mean:.{digits}f}" if math.isnan(ci) else f"{mean:.{digits}f} ± {ci:.{digits}f}"
+
+
+def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]], asked: int,
+                 out: Path) -> None:
+    """``results.csv`` (all numbers) and ``results.md`` (mean ± 95 % CI, then the missing runs)."""
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / "results.csv").open("w", newline="") as stream:
+        writer = csv.DictWriter(stream, list(rows[0]) if rows else keys + ["n"])
+        writer.writeheader()
+        writer.writerows(rows)
+    header = keys + ["seeds"] + [label for label, _ in METRICS.values()]
+    lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
+    for row in rows:
+        cells = [_value(row[key]) for key in keys] + [str(row["n"])]
+        cells += [_cell(row[f"{m}_mean"], row[f"{m}_ci95"], digits) for m, (_, digits) in METRICS.items()]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", f"Mean ± 95 % confidence half-width across seeds (Student t); "
+                  f"{asked - len(missing)} of {asked} runs finished."]
+    if missing:
+        lines += ["", "Missing runs:", ""]
+        lines += ["- " + " ".join(f"{k}={v}" for k, v in run.items()) for run in missing]
+    (out / "results.md").write_text("\n".join(lines) + "\n")

@@ -1,0 +1,64 @@
+"""The experiments of conf/experiment: each full config composes to its sweep, and each smoke
+variant runs the whole pipeline (joblib multirun, ris-report, figures) so the reproduction cannot rot."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hydra import compose as hydra_compose
+from hydra import initialize_config_module
+from omegaconf import OmegaConf
+
+import ris_torchrl.train  # noqa: F401  (registers the env config node)
+from ris_torchrl.report import report
+
+RIS_TRAIN = Path(sys.executable).parent / "ris-train"
+EXPERIMENTS = {"compare": "bars.png", "lr": "convergence.png", "convergence": "convergence.png",
+               "zmin": "sweep.png", "emax": "sweep.png", "trajectory": "trajectory.png",
+               "phases": "bars.png", "pareto": "pareto.png"}
+ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def compose(*overrides: str) -> dict:
+    """The config ``ris-train`` composes for the overrides, with its ``hydra`` node."""
+    with initialize_config_module("ris_torchrl.conf", version_base=None):
+        config = hydra_compose("config", overrides=list(overrides), return_hydra_config=True)
+    return OmegaConf.to_container(config)
+
+
+def test_full_experiments_sweep_seeds_and_methods():
+    hydra = compose("+experiment=compare")["hydra"]
+    assert "JoblibLauncher" in hydra["launcher"]["_target_"] and hydra["launcher"]["n_jobs"] == 2
+    params = hydra["sweeper"]["params"]
+    assert params["seed"] == "range(5)"
+    assert set(params["algo"].split(",")) == {"ipdqn", "gapdqn", "pdqn", "mpdqn", "pddpg", "random",
+                                              "fixed", "greedy"}
+    assert len(compose("+experiment=zmin")["hydra"]["sweeper"]["params"]["env.z_min"].split(",")) >= 5
+    assert "ipdqn_no_eh" in compose("+experiment=emax")["hydra"]["sweeper"]["params"]["algo"]
+
+
+def test_slurm_launcher_is_one_override_away():
+    config = compose("+experiment=compare", "launcher=slurm")
+    assert config["hydra"]["launcher"]["_target_"].endswith("SlurmLauncher")
+    assert config["threads"] == 1 and config["trainer"]["generations"] == 25
+
+
+@pytest.mark.parametrize("name", EXPERIMENTS)
+def test_smoke_experiment_end_to_end(name, tmp_path):
+    """compare runs on its joblib launcher as shipped; the others in-process (the basic launcher)
+    to spare the workers' imports (launcher=serial)."""
+    sweep = tmp_path / name
+    launcher = [] if name == "compare" else ["launcher=serial"]
+    result = subprocess.run([RIS_TRAIN, "-m", f"+experiment=smoke/{name}", f"hydra.sweep.dir={sweep}", *launcher],
+                            capture_output=True, text=True, env=ENV, timeout=600)
+    assert result.returncode == 0, result.stderr[-3000:]
+    rows = report([sweep], tmp_path / "report")
+    markdown = (tmp_path / "report" / "results.md").read_text()
+    assert rows and all(row["n"] >= 1 for row in rows)
+    assert "Missing runs" not in markdown
+    assert (tmp_path / "report" / EXPERIMENTS[name]).stat().st_size > 0
+    assert (tmp_path / "report" / EXPERIMENTS[name]).with_suffix(".pdf").stat().st_size > 0

@@ -1,0 +1,91 @@
+"""ris-report on synthetic sweep directories: grouping, means, 95 % CIs, missing runs, figures."""
+
+import json
+import math
+
+import pytest
+import yaml
+from scipy import stats
+
+from ris_torchrl.report import expected_runs, main, report, summarize, t_quantile
+
+AOI = {("b", 0): 10.0, ("b", 1): 14.0, ("a", 0): 30.0, ("a", 1): 33.0, ("a", 2): 39.0}
+
+
+def write_sweep(root, aoi=AOI, incomplete=("b", 2)):
+    """A sweep of algo b,a x seed range(3) with the runs of ``aoi`` finished and one started."""
+    root.mkdir(parents=True, exist_ok=True)
+    multirun = {"report": {"figures": ["bars", "convergence"], "x": "algo.name"},
+                "hydra": {"sweeper": {"params": {"algo": "b,a", "seed": "range(3)"}},
+                          "overrides": {"task": ["+experiment=compare", "trainer.generations=10"]}}}
+    (root / "multirun.yaml").write_text(yaml.safe_dump(multirun))
+    for (algo, seed), value in aoi.items():
+        run = write_run(root, algo, seed)
+        (run / "summary.json").write_text(json.dumps({"algo": algo, "aoi": value, "energy_per_slot": 100 + seed,
+                                                       "upload_rate": 0.1, "return": -value}))
+        rows = ["generation,eval_return,eval_aoi,eval_energy_per_slot,mean_fitness"]
+        rows += [f"{g},{-value * g / 10},{value + 10 - g},{100 + g},-1" for g in (5, 10)]
+        rows += ["11,,,,-1"]  # a generation without evaluation
+        (run / "metrics.csv").write_text("\n".join(rows) + "\n")
+    write_run(root, *incomplete)  # started, no summary.json yet
+    return root
+
+
+def write_run(root, algo, seed):
+    run = root / f"algo={algo},seed={seed}"
+    (run / ".hydra").mkdir(parents=True)
+    (run / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump(
+        [f"algo={algo}", f"seed={seed}", "+experiment=compare", "trainer.generations=10"]))
+    (run / "config.yaml").write_text(yaml.safe_dump({"algo": {"name": algo}, "seed": seed}))
+    return run
+
+
+@pytest.mark.parametrize("df", [1, 2, 4, 9, 30])
+def test_t_quantile_matches_scipy(df):
+    assert t_quantile(0.975, df) == pytest.approx(stats.t.ppf(0.975, df), rel=1e-4)
+
+
+def test_summarize_ci_by_hand():
+    out = summarize([30.0, 33.0, 39.0])  # mean 34, s^2 = (16 + 1 + 25) / 2 = 21
+    assert out["mean"] == pytest.approx(34.0)
+    assert out["std"] == pytest.approx(math.sqrt(21.0))
+    assert out["ci95"] == pytest.approx(4.302653 * math.sqrt(21.0 / 3), rel=1e-5)
+    assert math.isnan(summarize([1.0])["ci95"])
+
+
+def test_expected_runs_expand_params_and_task_overrides(tmp_path):
+    runs = expected_runs(write_sweep(tmp_path))
+    assert len(runs) == 6
+    assert {(r["algo"], r["seed"]) for r in runs} == {(a, str(s)) for a in "ab" for s in range(3)}
+    assert all(r["trainer.generations"] == "10" for r in runs)
+
+
+def test_report_table_ci_and_missing(tmp_path):
+    rows = report([write_sweep(tmp_path / "sweep")], tmp_path / "out")
+    assert [row["algo.name"] for row in rows] == ["b", "a"]  # the sweep's order, not alphabetical
+    b, a = rows
+    assert (a["n"], b["n"]) == (3, 2)
+    assert a["aoi_mean"] == pytest.approx(34.0)
+    assert a["aoi_ci95"] == pytest.approx(stats.t.ppf(0.975, 2) * math.sqrt(21.0 / 3))
+    assert b["aoi_ci95"] == pytest.approx(stats.t.ppf(0.975, 1) * math.sqrt(8.0 / 2))
+    assert b["energy_per_slot_mean"] == pytest.approx(100.5)
+    markdown = (tmp_path / "out" / "results.md").read_text()
+    assert "5 of 6 runs finished" in markdown
+    assert "algo=b seed=2 +experiment=compare trainer.generations=10" in markdown
+    assert "34.00 ± " in markdown
+    for name in ("bars.png", "bars.pdf", "convergence.png", "convergence.pdf", "results.csv"):
+        assert (tmp_path / "out" / name).stat().st_size > 0
+
+
+def test_report_combines_sweeps_and_cli(tmp_path, capsys):
+    first = write_sweep(tmp_path / "first")
+    second = write_sweep(tmp_path / "second", aoi={("b", 2): 12.0}, incomplete=("a", 0))
+    main([str(first), str(second), "--out", str(tmp_path / "out")])
+    assert "6 of 12 runs finished" in capsys.readouterr().out
+    rows = list((tmp_path / "out" / "results.csv").read_text().splitlines())
+    assert rows[1].startswith("b,3,12.0,")  # b: seeds 0, 1 (first sweep) and 2 (second)
+
+
+def test_report_names_a_missing_sweep(tmp_path):
+    with pytest.raises(SystemExit):
+        main([str(tmp_path / "nothing")])
