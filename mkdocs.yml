@@ -19,7 +19,7 @@ nav:
       - A custom scenario by configuration: tutorials/custom-scenario.md
       - P-DQN on your own gymnasium env: tutorials/pdqn-custom-env.md
       - The GA collector in your own pipeline: tutorials/compose-pipeline.md
-      - Reproducing the paper's figures (plan): tutorials/reproduce.md
+      - Reproducing the paper's figures: tutorials/reproduce.md
   - Results: results.md
   - API reference:
       - Overview: api/index.md
@@ -30,6 +30,7 @@ nav:
       - Replay: api/replay.md
       - Collectors: api/collectors.md
       - Training and evaluation: api/train.md
+      - Reports: api/report.md
 
 validation:
   omitted_files: warn

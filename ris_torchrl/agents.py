@@ -30,11 +30,13 @@ class Agent:
     critic_optimizer: torch.optim.Optimizer
 
     def state_dict(self) -> dict:
+        """Loss (networks and targets), exploration, optimisers: what a checkpoint needs to resume."""
         return {"loss": self.loss.state_dict(), "exploration": self.exploration.state_dict(),
                 "actor_optimizer": self.actor_optimizer.state_dict(),
                 "critic_optimizer": self.critic_optimizer.state_dict()}
 
     def load_state_dict(self, state: dict) -> None:
+        """Restore a `state_dict`."""
         self.loss.load_state_dict(state["loss"])
         self.exploration.load_state_dict(state["exploration"])
         self.actor_optimizer.load_state_dict(state["actor_optimizer"])

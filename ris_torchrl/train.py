@@ -279,6 +279,7 @@ def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
 
 @hydra.main(config_path="conf", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> None:
+    """The ``ris-train`` Hydra app: train (or resume) one run, print its summary."""
     cfg, run_dir = resolve_resume(cfg)
     if cfg.threads:
         torch.set_num_threads(cfg.threads)

@@ -93,3 +93,10 @@ def test_compose_pipeline():
     assert [row["generation"] for row in result["history"]] == [1, 2]
     assert result["elites_kept"]
     assert math.isfinite(result["summary"]["return"])
+
+
+def test_reproduce(tmp_path):
+    result = load("reproduce.py")["main"](tmp_path, experiment="smoke/phases", launcher="serial")
+    assert result["figures"] == ["bars.png"]
+    assert "4 of 4 runs finished" in result["table"]
+    assert (result["report"] / "bars.pdf").is_file()

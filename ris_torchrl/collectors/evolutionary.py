@@ -99,6 +99,7 @@ class EvolutionaryCollector(BaseCollector):
 
     # --- BaseCollector --------------------------------------------------------------------------------
     def iterator(self) -> Iterator[TensorDictBase]:
+        """Yield one generation's rollout (population, envs, T) after evolving the previous one."""
         while self.generations < 0 or self.generation < self.generations:
             if not self.fitness.isnan().any():  # the last rollout has not been used by the GA yet
                 self.evolve()
@@ -132,10 +133,12 @@ class EvolutionaryCollector(BaseCollector):
         return self.evaluated[int(self.fitness.nan_to_num(float("-inf")).argmax())].clone()
 
     def shutdown(self, timeout: float | None = None, close_env: bool = True, raise_on_error: bool = True) -> None:
+        """Close the environment (``close_env``)."""
         if close_env and not self.env.is_closed:
             self.env.close(raise_if_closed=False)
 
     def set_seed(self, seed: int, static_seed: bool = False) -> int:
+        """Seed the GA's generator and the environment; returns the env's next seed."""
         self.generator.manual_seed(seed)
         return self.env.set_seed(seed, static_seed=static_seed)
 
@@ -148,6 +151,7 @@ class EvolutionaryCollector(BaseCollector):
                            env_generator=None if env_generator is None else env_generator.get_state())
 
     def load_state_dict(self, state_dict: OrderedDict) -> None:
+        """Restore a `state_dict` (population, fitness, generation, generators)."""
         batch = self.population.batch_size
         self.population = TensorDict(state_dict["population"], batch_size=batch).to(self.env.device)
         self.evaluated = TensorDict(state_dict["evaluated"], batch_size=[batch[0] + 1]).to(self.env.device)

@@ -40,6 +40,7 @@ class RISUAVGymEnv(gym.Env):
         self._state = None
 
     def reset(self, *, seed: int | None = None, options=None):
+        """Start an episode (``seed`` reseeds the env); returns (observation, info)."""
         super().reset(seed=seed)
         if seed is not None:
             self._env.set_seed(seed)
@@ -47,6 +48,7 @@ class RISUAVGymEnv(gym.Env):
         return self._state["observation"].numpy(), self._info(self._state)
 
     def step(self, action):
+        """One slot for the tuple action (device n, K parameter blocks of (dx m, dy m, delta s))."""
         discrete, blocks = action
         params = np.concatenate([np.asarray(b, dtype=np.float32).reshape(PARAMS_PER_DEVICE) for b in blocks])
         self._state["action", "discrete"] = torch.as_tensor(int(discrete))

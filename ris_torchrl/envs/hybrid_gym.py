@@ -189,5 +189,6 @@ class HybridGymEnv(EnvBase):
         self._env.action_space.seed(seed)
 
     def close(self, *, raise_if_closed: bool = True) -> None:
+        """Close the wrapped gymnasium env and this one."""
         self._env.close()
         super().close(raise_if_closed=raise_if_closed)

@@ -78,6 +78,7 @@ class HybridEGreedyModule(TensorDictModuleBase):
         self.eps.copy_(torch.maximum(self.eps_end, self.eps - decrement))
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Replace the greedy action by a random one with probability epsilon (random exploration only)."""
         if exploration_type() not in (ExplorationType.RANDOM, None):
             return tensordict
         discrete = tensordict.get(self.discrete_key)

@@ -50,6 +50,7 @@ class BoundedMLP(nn.Module):
         self.register_buffer("high", high.clone())
 
     def forward(self, observation: torch.Tensor) -> torch.Tensor:
+        """The bounded output (..., out) for observations (..., in)."""
         return from_unit(torch.tanh(self.net(observation)), self.low, self.high)
 
 
@@ -64,6 +65,7 @@ class PDDPGActorNet(BoundedMLP):
         self.num_actions = layout.num_actions
 
     def forward(self, observation: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """(scores (..., K), parameters (..., P))."""
         out = super().forward(observation)
         return out[..., : self.num_actions], out[..., self.num_actions :]
 
@@ -85,6 +87,7 @@ class ParamQNet(nn.Module):
         self.register_buffer("high", layout.high.clone())
 
     def forward(self, observation: torch.Tensor, params: torch.Tensor) -> torch.Tensor:
+        """Q values (..., K) of the state with all parameter blocks (..., P) in their units."""
         return self.net(torch.cat([observation, to_unit(params, self.low, self.high)], -1))
 
 
@@ -100,6 +103,7 @@ class MultiPassQNet(ParamQNet):
         self.register_buffer("block_mask", layout.block_mask().float())
 
     def forward(self, observation: torch.Tensor, params: torch.Tensor) -> torch.Tensor:
+        """Q values (..., K): pass k sees parameter block k only."""
         passes = to_unit(params, self.low, self.high).unsqueeze(-2) * self.block_mask
         observation = observation.unsqueeze(-2).expand(*passes.shape[:-1], -1)
         values = self.net(torch.cat([observation, passes], -1))
@@ -125,6 +129,7 @@ class StateActionQNet(nn.Module):
     def forward(
         self, observation: torch.Tensor, scores: torch.Tensor, params: torch.Tensor
     ) -> torch.Tensor:
+        """Q value (..., 1) of the state, the K scores and the P parameters."""
         unit = to_unit(params, self.low, self.high)
         return self.net(torch.cat([observation, scores, unit], -1))
 
@@ -133,4 +138,5 @@ class Argmax(nn.Module):
     """The index of the largest entry along the last dimension (Eq. 30's argmax_k)."""
 
     def forward(self, values: torch.Tensor) -> torch.Tensor:
+        """Indices (...) of the largest of values (..., K)."""
         return values.argmax(-1)

@@ -52,6 +52,7 @@ class RandomPolicy(_HeuristicPolicy):
         self.generator.seed() if seed is None else self.generator.manual_seed(seed)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Write a uniformly random device, move and charging time."""
         cfg, shape = self.config, tensordict["uav_position"].shape[:-1]
         dev = tensordict.device
         scheduled = torch.randint(cfg.n_devices, shape, generator=self.generator, device=dev)
@@ -79,6 +80,7 @@ class FixedPolicy(_HeuristicPolicy):
         self.speed = max_endurance_speed(cfg)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Write the next diagonal move, the fixed charging time and the round-robin device."""
         cfg = self.config
         position, slot = tensordict["uav_position"], tensordict["slot"]
         length = math.hypot(cfg.x_max, cfg.y_max)
@@ -129,6 +131,7 @@ class GreedyPolicy(_HeuristicPolicy):
         return (upload_time <= self.config.t_d) & (energy >= upload_time * self.config.p_d)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Write the greedy device, move and charging time (see the class docstring)."""
         cfg, env = self.config, self.env
         position, aoi, energy = tensordict["uav_position"], tensordict["aoi"], tensordict["energy"]
         unavailable = torch.full_like(aoi, -1.0)

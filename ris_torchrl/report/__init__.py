@@ -62,6 +62,7 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
 
 
 def main(argv: list[str] | None = None) -> None:
+    """The ``ris-report`` command line (``argv``: its arguments, default ``sys.argv[1:]``)."""
     parser = argparse.ArgumentParser(prog="ris-report", description=__doc__.splitlines()[0])
     parser.add_argument("sweeps", nargs="+", type=Path, help="sweep directories (each holds multirun.yaml)")
     parser.add_argument("--out", type=Path, default=None, help="output directory (default: <first sweep>/report)")

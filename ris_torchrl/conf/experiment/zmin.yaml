@@ -3,8 +3,8 @@
 defaults:
   - /launcher: local
 trainer:
-  generations: 15
-  eval_every: 5
+  generations: 12
+  eval_every: 4
 report:
   figures: [sweep]
   x: env.z_min
