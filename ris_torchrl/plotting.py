@@ -41,7 +41,7 @@ def plot_trajectories(paths: dict[str, torch.Tensor], devices: torch.Tensor, con
     ax.scatter(ris[:, 0], ris[:, 1], marker="s", color="black", s=70, label="RIS", zorder=3)
     ax.set(xlim=(0, config.x_max), ylim=(0, config.y_max), xlabel="x (m)", ylabel="y (m)", title=title,
            aspect="equal")
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.8)
+    ax.legend(loc="best", fontsize=8, framealpha=0.8)
     return save_figure(fig, file, pdf)
 
 

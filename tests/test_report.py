@@ -89,3 +89,17 @@ def test_report_combines_sweeps_and_cli(tmp_path, capsys):
 def test_report_names_a_missing_sweep(tmp_path):
     with pytest.raises(SystemExit):
         main([str(tmp_path / "nothing")])
+
+
+def test_trajectory_distance_to_the_ris(tmp_path):
+    from ris_torchrl.report.runs import Run
+    from ris_torchrl.report.tables import trajectory_table
+
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "trajectory.csv").write_text("slot,x,y,device,uploaded\n0,200,200,-1,0\n1,200,100,3,1\n2,0,200,1,0\n")
+    runs = [Run(run, {}, None, {}), Run(run, {}, None, {})]
+    # RIS at (200, 200) and (0, 0): distances 0, 100, 200 to the nearest -> mean 100
+    (row,) = trajectory_table({("ipdqn",): runs}, ["algo.name"], [[200.0, 200.0, 20.0], [0.0, 0.0, 20.0]])
+    assert row["ris_distance_mean"] == pytest.approx(100.0)
+    assert row["n"] == 2 and row["ris_distance_ci95"] == pytest.approx(0.0)

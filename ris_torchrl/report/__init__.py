@@ -20,7 +20,7 @@ from omegaconf import OmegaConf
 from . import figures
 from .runs import Run, collect, expected_runs, sweep_config
 from .stats import summarize, t_quantile
-from .tables import group_runs, results_table, write_tables
+from .tables import group_runs, results_table, trajectory_table, write_distances, write_tables
 
 __all__ = ["Run", "collect", "expected_runs", "main", "report", "summarize", "t_quantile"]
 
@@ -53,6 +53,8 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
                 figures.pareto(rows, keys, x, out)
             elif figure == "trajectory":
                 figures.trajectory(groups, keys, out)
+                distances = trajectory_table(groups, keys, list(runs[0].config.env.ris_positions))
+                write_distances(distances, keys, out)
             elif figure == "convergence":
                 figures.convergence(group_runs(runs, series, hints), series, out)
             else:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -20,11 +19,15 @@ CURVES = {"eval_return": "evaluation return", "eval_aoi": "evaluation average Ao
           "eval_energy_per_slot": "evaluation UAV energy per slot (J)"}
 
 
-def _label(keys: list[str], values: tuple) -> str:
-    text = [f"{v:g}" if isinstance(v, float) else str(v) for v in values]
-    if len(keys) == 1:
-        return text[0]
-    return ", ".join(f"{key.split('.')[-1]}={value}" for key, value in zip(keys, text))
+def _label(keys: list[str], values: tuple, among: list[tuple] | None = None) -> str:
+    """``values`` as a legend label; with ``among`` (all groups' values), only the varying keys."""
+    pairs = list(zip(keys, values))
+    if among is not None:
+        pairs = [pair for i, pair in enumerate(pairs) if len({g[i] for g in among}) > 1] or pairs[:1]
+    text = [(key, f"{v:g}" if isinstance(v, float) else str(v)) for key, v in pairs]
+    if len(text) == 1:
+        return text[0][1]
+    return ", ".join(f"{key.split('.')[-1]}={value}" for key, value in text)
 
 
 def _series(rows: list[dict], series_keys: list[str]) -> dict[str, list[dict]]:
@@ -95,7 +98,7 @@ def convergence(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> P
                      for g in generations]
             mean = np.array([s["mean"] for s in stats])
             ci = _ci([s["ci95"] for s in stats])
-            ax.plot(generations, mean, "-", lw=1.4, label=_label(keys, group))
+            ax.plot(generations, mean, "-", lw=1.4, label=_label(keys, group, list(groups)))
             ax.fill_between(generations, mean - ci, mean + ci, alpha=0.2)
             ax.set(xlabel="generation", ylabel=label)
             ax.grid(alpha=0.3)
@@ -110,12 +113,9 @@ def trajectory(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> Pa
     """The first evaluation episode's UAV path of each group's lowest-seed run, on one map."""
     paths, uploads = {}, {}
     for group, members in groups.items():
-        run = min(members, key=lambda r: r.config.seed)
-        with (run.directory / "trajectory.csv").open() as stream:
-            table = list(csv.DictReader(stream))
-        name = _label(keys, group)
-        paths[name] = torch.tensor([[float(r["x"]), float(r["y"])] for r in table])
-        uploads[name] = torch.tensor([int(r["uploaded"]) for r in table[1:]])
+        path, done = min(members, key=lambda r: r.config.seed).trajectory()
+        name = _label(keys, group, list(groups))
+        paths[name], uploads[name] = torch.tensor(path), torch.tensor(done)
     first = next(iter(groups.values()))[0]
     env = RISUAVEnv(system_config(first.config), batch_size=(1,))
     return plot_trajectories(paths, env.device_positions[0], env.config, out / "trajectory.png",

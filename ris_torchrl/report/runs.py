@@ -28,6 +28,13 @@ class Run:
         """The resolved config value at ``path`` (e.g. ``algo.name``, ``env.z_min``)."""
         return OmegaConf.select(self.config, path)
 
+    def trajectory(self) -> tuple[list[list[float]], list[int]]:
+        """The evaluation episode 0 of ``trajectory.csv``: UAV positions (T + 1) x [x, y] in m from
+        the start, and the uploads (T) of the slots."""
+        with (self.directory / "trajectory.csv").open() as stream:
+            table = list(csv.DictReader(stream))
+        return [[float(r["x"]), float(r["y"])] for r in table], [int(r["uploaded"]) for r in table[1:]]
+
 
 def _parse(overrides: list[str]) -> dict[str, list[str]]:
     """key -> values, as Hydra's basic sweeper expands them (a later override of a key wins)."""

@@ -43,6 +43,21 @@ def results_table(groups: dict[tuple, list[Run]], keys: list[str]) -> list[dict]
     return rows
 
 
+def trajectory_table(groups: dict[tuple, list[Run]], keys: list[str], ris_positions: list[list[float]]) -> list[dict]:
+    """Per group, over its runs' evaluation episode 0: the UAV's mean horizontal distance (m) to the
+    nearest RIS and the mean and 95 % CI across seeds."""
+    rows = []
+    for group, members in groups.items():
+        per_run = []
+        for run in members:
+            path, _ = run.trajectory()
+            per_run.append(sum(min(math.dist(p, ris[:2]) for ris in ris_positions) for p in path) / len(path))
+        stats = summarize(per_run)
+        rows.append({**dict(zip(keys, group)), "n": stats["n"], "ris_distance_mean": stats["mean"],
+                     "ris_distance_ci95": stats["ci95"]})
+    return rows
+
+
 def _value(value) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
@@ -71,3 +86,12 @@ def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]
         lines += ["", "Missing runs:", ""]
         lines += ["- " + " ".join(f"{k}={v}" for k, v in run.items()) for run in missing]
     (out / "results.md").write_text("\n".join(lines) + "\n")
+
+
+def write_distances(rows: list[dict], keys: list[str], out: Path) -> None:
+    """``trajectory.md``: the UAV's mean distance to the nearest RIS per group (mean ± 95 % CI)."""
+    lines = ["| " + " | ".join(keys + ["seeds", "mean distance to the RIS (m)"]) + " |",
+             "|" + " --- |" * (len(keys) + 2)]
+    lines += ["| " + " | ".join([_value(row[k]) for k in keys] + [str(row["n"]),
+                                 _cell(row["ris_distance_mean"], row["ris_distance_ci95"], 1)]) + " |" for row in rows]
+    (out / "trajectory.md").write_text("\n".join(lines) + "\n")
