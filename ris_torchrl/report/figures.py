@@ -43,9 +43,10 @@ def _ci(values) -> np.ndarray:
 
 def bars(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
     """Grouped bars of AoI and energy per x category (one bar per series), 95 % CI error bars."""
-    series = _series(rows, [k for k in keys if k != x] or [x])
+    series_keys = [k for k in keys if k != x]
+    series = _series(rows, series_keys) if series_keys else {"": rows}
     categories = list(dict.fromkeys(_label([x], (row[x],)) for row in rows))
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(max(6.0, 1.0 * len(categories)) * 1.6, 3.6))
+    fig, axes = plt.subplots(1, len(PANELS), figsize=(max(4.0, 0.8 * len(categories)) * 2, 3.6))
     width = 0.8 / len(series)
     for ax, (metric, label) in zip(axes, PANELS.items()):
         for k, (name, members) in enumerate(series.items()):
@@ -54,7 +55,7 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
             chosen = [at[c] for c in categories if c in at]
             ax.bar(positions, [r[f"{metric}_mean"] for r in chosen], width,
                    yerr=_ci([r[f"{metric}_ci95"] for r in chosen]), capsize=3,
-                   label=name if len(series) > 1 else None)
+                   label=name if len(series) > 1 else None, color=None if len(series) > 1 else "tab:blue")
         ax.set_xticks(range(len(categories)), categories, rotation=30, ha="right")
         ax.set(ylabel=label, xlabel=x)
         ax.grid(axis="y", alpha=0.3)
