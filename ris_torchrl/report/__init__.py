@@ -25,6 +25,19 @@ from .tables import group_runs, results_table, trajectory_table, write_distances
 __all__ = ["Run", "collect", "expected_runs", "main", "report", "summarize", "t_quantile"]
 
 
+def sweep_order(expected: list[dict[str, str]], keys: list[str]) -> dict[str, list[str]]:
+    """Per config path, its values in the order the sweep lists them; a group override
+    (``algo=ipdqn``) stands for its ``algo.*`` paths."""
+    hints = {}
+    for key in keys:
+        for candidate in (key, key.split(".")[0]):
+            values = [run[candidate] for run in expected if candidate in run]
+            if values:
+                hints[key] = list(dict.fromkeys(values))
+                break
+    return hints
+
+
 def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
     """Write ``results.csv``, ``results.md`` and the figures of the sweeps into ``out``; returns the table rows."""
     settings = OmegaConf.to_container(sweep_config(sweep_dirs[0]).get("report") or {})
@@ -33,13 +46,7 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
     x = settings.get("x")
     keys = list(dict.fromkeys(series + ([x] if x else [])))
     runs, missing, asked = collect(sweep_dirs)
-    hints: dict[str, list[str]] = {}
-    for key in keys:
-        for candidate in (key, key.split(".")[0]):
-            values = [run[candidate] for sweep in sweep_dirs for run in expected_runs(sweep) if candidate in run]
-            if values:
-                hints[key] = list(dict.fromkeys(values))
-                break
+    hints = sweep_order([run for sweep in sweep_dirs for run in expected_runs(sweep)], keys)
     groups = group_runs(runs, keys, hints)
     rows = results_table(groups, keys)
     write_tables(rows, keys, missing, asked, out)
