@@ -9,7 +9,7 @@
 
 Run ``python docs/tutorials/reproduce.py`` for the smoke variant of ``phases`` (a minute),
 ``--experiment smoke/compare`` for another smoke variant, ``--experiment compare`` for the real
-one (about 45 minutes on 2 CPU cores), ``--launcher serial`` to run in this process one run after
+one (about 40 minutes on 2 CPU cores, measured 2026-12-12), ``--launcher serial`` to run in this process one run after
 another, ``--launcher slurm`` on a SLURM cluster.
 """
 
