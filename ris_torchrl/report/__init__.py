@@ -46,10 +46,10 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
     x = settings.get("x")
     keys = list(dict.fromkeys(series + ([x] if x else [])))
     runs, missing, asked = collect(sweep_dirs)
-    hints = sweep_order([run for sweep in sweep_dirs for run in expected_runs(sweep)], keys)
+    hints = sweep_order(asked, keys)
     groups = group_runs(runs, keys, hints)
     rows = results_table(groups, keys)
-    write_tables(rows, keys, missing, asked, out)
+    write_tables(rows, keys, missing, len(asked), out)
     if rows:
         for figure in settings.get("figures", ["bars"]):
             if figure == "bars":

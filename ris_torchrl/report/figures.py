@@ -13,6 +13,7 @@ from ..plotting import plot_trajectories, save_figure
 from ..train import system_config
 from .runs import Run
 from .stats import summarize
+from .tables import format_value
 
 PANELS = {"aoi": "average AoI (slots)", "energy_per_slot": "UAV energy per slot (J)"}
 CURVES = {"eval_return": "evaluation return", "eval_aoi": "evaluation average AoI (slots)",
@@ -24,7 +25,7 @@ def _label(keys: list[str], values: tuple, among: list[tuple] | None = None) -> 
     pairs = list(zip(keys, values))
     if among is not None:
         pairs = [pair for i, pair in enumerate(pairs) if len({g[i] for g in among}) > 1] or pairs[:1]
-    text = [(key, f"{v:g}" if isinstance(v, float) else str(v)) for key, v in pairs]
+    text = [(key, format_value(v)) for key, v in pairs]
     if len(text) == 1:
         return text[0][1]
     return ", ".join(f"{key.split('.')[-1]}={value}" for key, value in text)

@@ -86,14 +86,14 @@ def finished_runs(sweep_dir: Path) -> list[Run]:
     return runs
 
 
-def collect(sweep_dirs: list[Path]) -> tuple[list[Run], list[dict[str, str]], int]:
+def collect(sweep_dirs: list[Path]) -> tuple[list[Run], list[dict[str, str]], list[dict[str, str]]]:
     """Finished runs of one or more sweeps, the runs they asked for that have not finished, and
-    the number asked for."""
-    runs, missing, asked = [], [], 0
+    all the runs they asked for."""
+    runs, missing, asked = [], [], []
     for sweep_dir in sweep_dirs:
         done = finished_runs(sweep_dir)
         expected = expected_runs(sweep_dir)
-        asked += len(expected)
+        asked += expected
         finished = [run.overrides for run in done]
         missing += [run for run in expected
                     if not any(all(other.get(k) == v for k, v in run.items()) for other in finished)]

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 
+@functools.lru_cache
 def t_quantile(p: float, df: int) -> float:
     """The p-quantile (0.5 < p < 1) of Student's t with ``df`` >= 1 degrees of freedom, by bisection
-    on its CDF (the density integrated from 0 by Simpson's rule)."""
+    on its CDF (the density integrated from 0 by Simpson's rule); cached per (p, df)."""
     if not 0.5 < p < 1.0:
         raise ValueError(f"p={p} is invalid: allowed 0.5 < p < 1")
     if df < 1:

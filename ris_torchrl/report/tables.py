@@ -58,8 +58,14 @@ def trajectory_table(groups: dict[tuple, list[Run]], keys: list[str], ris_positi
     return rows
 
 
-def _value(value) -> str:
+def format_value(value) -> str:
+    """A config value as text: floats in their shortest form (3000.0 -> 3000, 5e-07)."""
     return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def _markdown(header: list[str], rows: list[list[str]]) -> list[str]:
+    return ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)] + \
+        ["| " + " | ".join(cells) + " |" for cells in rows]
 
 
 def _cell(mean: float, ci: float, digits: int) -> str:
@@ -75,11 +81,9 @@ def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]
         writer.writeheader()
         writer.writerows(rows)
     header = keys + ["seeds"] + [label for label, _ in METRICS.values()]
-    lines = ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)]
-    for row in rows:
-        cells = [_value(row[key]) for key in keys] + [str(row["n"])]
-        cells += [_cell(row[f"{m}_mean"], row[f"{m}_ci95"], digits) for m, (_, digits) in METRICS.items()]
-        lines.append("| " + " | ".join(cells) + " |")
+    lines = _markdown(header, [[format_value(row[key]) for key in keys] + [str(row["n"])]
+                               + [_cell(row[f"{m}_mean"], row[f"{m}_ci95"], digits) for m, (_, digits) in METRICS.items()]
+                               for row in rows])
     lines += ["", f"Mean ± 95 % confidence half-width across seeds (Student t); "
                   f"{asked - len(missing)} of {asked} runs finished."]
     if missing:
@@ -90,8 +94,7 @@ def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]
 
 def write_distances(rows: list[dict], keys: list[str], out: Path) -> None:
     """``trajectory.md``: the UAV's mean distance to the nearest RIS per group (mean ± 95 % CI)."""
-    lines = ["| " + " | ".join(keys + ["seeds", "mean distance to the RIS (m)"]) + " |",
-             "|" + " --- |" * (len(keys) + 2)]
-    lines += ["| " + " | ".join([_value(row[k]) for k in keys] + [str(row["n"]),
-                                 _cell(row["ris_distance_mean"], row["ris_distance_ci95"], 1)]) + " |" for row in rows]
+    lines = _markdown(keys + ["seeds", "mean distance to the RIS (m)"],
+                      [[format_value(row[k]) for k in keys]
+                       + [str(row["n"]), _cell(row["ris_distance_mean"], row["ris_distance_ci95"], 1)] for row in rows])
     (out / "trajectory.md").write_text("\n".join(lines) + "\n")
