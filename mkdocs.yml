@@ -8,7 +8,7 @@ strict: true
 
 exclude_docs: |
   README.md
-  /results/*/*.md
+  /results/**/*.md
 
 nav:
   - Home: index.md

@@ -44,7 +44,23 @@ ConfigStore.instance().store(group="env", name="system", node=SystemConfig)
 
 TRANSITION_KEYS = ["observation", ("action", "discrete"), ("action", "params"), "action_scores",
                    ("next", "observation"), ("next", "reward"), ("next", "done"), ("next", "terminated"),
-                   ("next", "truncated")]
+                   ("next", "truncated"), "aoi_mean", ("next", "aoi_mean")]
+
+
+def learning_reward(transitions, algo: DictConfig) -> torch.Tensor:
+    """The reward the learner sees: the env's, plus (``algo.aoi_shaping``) the potential-based
+    shaping gamma Phi(s') - Phi(s) with Phi = -mean AoI / (1 - gamma), times ``algo.reward_scale``.
+
+    Potential-based shaping keeps the optimal policies of the discounted problem (Ng, Harada and
+    Russell 1999). With the ``mean`` AoI reward it turns -A[t+1] into (A[t] - A[t+1]) / (1 - gamma),
+    so the values lose the large state-dependent part -A / (1 - gamma) that hides the differences
+    between devices. Fitness and evaluation use the env's reward.
+    """
+    reward = transitions["next", "reward"]
+    if algo.aoi_shaping:
+        before, after = transitions["aoi_mean"], transitions["next", "aoi_mean"]
+        reward = reward + ((before - algo.gamma * after) / (1 - algo.gamma)).unsqueeze(-1)
+    return reward * algo.reward_scale
 
 
 def system_config(cfg: DictConfig) -> SystemConfig:
@@ -155,7 +171,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             tic = time.perf_counter()
             batch = next(batches)
             transitions = batch.select(*TRANSITION_KEYS, strict=False).reshape(-1)
-            transitions["next", "reward"] = transitions["next", "reward"] * algo.reward_scale
+            transitions["next", "reward"] = learning_reward(transitions, algo)
             buffer.extend(transitions)
             fitness = batch["next", "reward"].sum(dim=(-2, -1)) if population else \
                 batch["next", "reward"].view(n_envs, -1).sum(-1)

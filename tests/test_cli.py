@@ -29,7 +29,7 @@ from omegaconf import OmegaConf
 
 BIN = Path(sys.executable).parent
 RIS_TRAIN, RIS_EVAL = BIN / "ris-train", BIN / "ris-eval"
-LEARNERS = ["ipdqn", "gapdqn", "pdqn", "mpdqn", "pddpg", "ipdqn_no_eh"]
+LEARNERS = ["ipdqn", "gapdqn", "pdqn", "mpdqn", "pddpg", "ipdqn_no_eh", "dqn"]
 HEURISTICS = ["random", "fixed", "greedy"]
 ALGOS = LEARNERS + HEURISTICS
 POPULATION = {"ipdqn", "gapdqn", "mpdqn", "ipdqn_no_eh"}  # the methods with a GA population

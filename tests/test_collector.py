@@ -135,9 +135,10 @@ def test_vmapped_rollout_equals_the_actors_one_by_one():
         reference = make_env(0).rollout(10**9, one_by_one, break_when_any_done=True)
     assert reference.batch_size == batch.batch_size
     assert torch.equal(batch["action", "discrete"], reference["action", "discrete"])
-    for key in ["observation", ("action", "params"), ("next", "reward"), ("next", "observation"),
-                ("next", "energy"), ("next", "aoi")]:
+    for key in ["observation", ("next", "reward"), ("next", "observation"), ("next", "energy"), ("next", "aoi")]:
         torch.testing.assert_close(batch[key], reference[key], rtol=1e-5, atol=1e-6, msg=str(key))
+    # parameters in metres within [-40, 40]: float32 rounding of the vmapped forward is ~1e-5 m
+    torch.testing.assert_close(batch["action", "params"], reference["action", "params"], rtol=1e-5, atol=1e-4)
 
 
 def test_exploration_is_applied_after_the_greedy_choice():

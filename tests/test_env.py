@@ -11,7 +11,9 @@ DEVICES = [[10.0, 0.0], [300.0, 300.0]]
 
 
 def small_config(**changes):
-    base = dict(n_devices=2, device_positions=DEVICES, n_slots=5, e_max=1e-6, z_min=1e5, omega=10.0)
+    """Two devices, absolute moves, whole-window upload energy (each switch is tested on its own)."""
+    base = dict(n_devices=2, device_positions=DEVICES, n_slots=5, e_max=1e-6, z_min=1e5, omega=10.0,
+                move_frame="absolute", energy_accounting="corrected")
     return SystemConfig(**{**base, **changes})
 
 
@@ -45,8 +47,11 @@ def test_action_layout():
     assert env.action_keys == [("action", "discrete"), ("action", "params")]
     params = env.action_spec["action", "params"]
     assert params.shape == (4, 30)
-    assert torch.equal(params.space.low[0, 3:6], torch.tensor([-20.0, -20.0, 0.0]))
-    assert torch.equal(params.space.high[0, 27:30], torch.tensor([20.0, 20.0, 1.0]))
+    # the default toward frame: offsets in [-2 a_max, 2 a_max] (test_toward_frame_... checks the moves)
+    assert torch.equal(params.space.low[0, 3:6], torch.tensor([-40.0, -40.0, 0.0]))
+    assert torch.equal(params.space.high[0, 27:30], torch.tensor([40.0, 40.0, 1.0]))
+    absolute = RISUAVEnv(SystemConfig(move_frame="absolute"), batch_size=(4,), seed=0).action_spec
+    assert torch.equal(absolute["action", "params"].space.high[0, 27:30], torch.tensor([20.0, 20.0, 1.0]))
     assert env.observation_spec["observation"].shape == (4, 42)  # Eq. (23) plus 10 device offsets
     paper = RISUAVEnv(SystemConfig(observe_offsets=False), batch_size=(4,), seed=0)
     assert paper.observation_spec["observation"].shape == (4, 22)
@@ -103,6 +108,40 @@ def test_upload_without_enough_rate_spends_energy_but_ages():
     # the buffer is capped at E_max before the upload spends (t_d - delta) P_D = 5e-7 J
     assert out["energy"][1].item() == pytest.approx(1e-6 - 5e-7, rel=1e-5)
     assert out["energy"][0].item() == pytest.approx(1e-6, rel=1e-6)
+
+
+def test_packet_accounting_spends_only_the_packet_and_a_failed_attempt_the_window():
+    env = hand_env([STRONG, WEAK], energy_accounting="packet")
+    state = env.reset()
+    out = act(env, state, device=0, delta=0.5)
+    # SNR 1: 1e6 bit/s, so the 1e5-bit packet takes 0.1 s at P_D = 1e-6 W: 1e-7 J
+    assert out["uploaded"].item()
+    assert out["energy"][0].item() == pytest.approx(1e-6 - 1e-7, rel=1e-5)
+    failed = act(env, env.reset(), device=1, delta=0.5)
+    assert not failed["uploaded"].item()
+    assert failed["energy"][1].item() == pytest.approx(1e-6 - 5e-7, rel=1e-5)
+
+
+def test_packet_accounting_without_a_link_and_without_a_threshold_stays_finite():
+    env = hand_env([0.0, 0.0], energy_accounting="packet", z_min=0.0)  # rate 0, Z_min 0: 0 / 0
+    out = act(env, env.reset(), device=0, delta=0.5)
+    assert out["uploaded"].item() and torch.isfinite(out["energy"]).all()
+    assert out["energy"][0].item() == pytest.approx(1e-6)  # an empty packet costs nothing
+
+
+def test_toward_frame_moves_relative_to_the_scheduled_device():
+    env = hand_env([WEAK, WEAK], move_frame="toward")  # UAV at (0, 0); devices (10, 0), (300, 300)
+    low, high = env.action_spec["action", "params"].space.low, env.action_spec["action", "params"].space.high
+    assert torch.equal(low[:3], torch.tensor([-40.0, -40.0, 0.0])) and torch.equal(high[:3], torch.tensor([40.0, 40.0, 1.0]))
+    assert torch.equal(act(env, env.reset(), device=0)["uav_position"], torch.tensor([10.0, 0.0]))
+    assert torch.equal(act(env, env.reset(), device=1)["uav_position"], torch.tensor([20.0, 20.0]))
+    # toward (20, 20) plus (-30, -5) is (-10, 15): a move to (-10, 15), clipped to the area at (0, 15)
+    out = act(env, env.reset(), device=1, a_x=-30.0, a_y=-5.0)
+    assert torch.equal(out["uav_position"], torch.tensor([0.0, 15.0])) and out["clipped"].item()
+    # the sum is clipped to a_max per axis: toward (20, 20) plus (15, -45) flies (20, -20) from (0, 30)
+    state = env.reset()
+    state["uav_position"] = torch.tensor([0.0, 30.0])
+    assert torch.equal(act(env, state, device=1, a_x=15.0, a_y=-45.0)["uav_position"], torch.tensor([20.0, 10.0]))
 
 
 def test_paper_accounting_checks_pre_harvest_buffer_and_never_spends():

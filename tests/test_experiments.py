@@ -17,7 +17,7 @@ import ris_torchrl.train  # noqa: F401  (registers the env config node)
 from ris_torchrl.report import report
 
 RIS_TRAIN = Path(sys.executable).parent / "ris-train"
-EXPERIMENTS = {"compare": "bars.png", "lr": "convergence.png", "convergence": "convergence.png",
+EXPERIMENTS = {"compare": "bars.png", "learning": "bars.png", "lr": "convergence.png", "convergence": "convergence.png",
                "zmin": "sweep.png", "emax": "sweep.png", "trajectory": "trajectory.png",
                "phases": "bars.png", "pareto": "pareto.png"}
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}

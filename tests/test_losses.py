@@ -133,6 +133,39 @@ def test_inverting_gradients_scale_the_actor_gradient():
         torch.testing.assert_close(got, param.grad)
 
 
+def test_taken_blocks_move_only_the_stored_actions_block():
+    loss, modules = make_loss("pdqn", actor_blocks="taken", param_sizes=PARAM_SIZES)
+    data = transitions("pdqn")
+    actor = modules.actor.module
+    loss(data)["loss_actor"].backward()
+    got = [p.grad.clone() for p in actor.parameters()]
+    # by hand: the ascent of Q(s, k, x) for the stored k, masked to block k's entries
+    actor.zero_grad()
+    params = actor(data["observation"])
+    leaf = params.detach().requires_grad_()
+    k = data["action", "discrete"]
+    chosen = modules.critic.module(data["observation"], leaf).gather(-1, k.unsqueeze(-1)).sum()
+    ascent = torch.autograd.grad(chosen, leaf)[0]
+    owner = torch.tensor([0, 1, 1, 2])
+    (-(params * ascent * (owner == k.unsqueeze(-1))).sum() / len(k)).backward()
+    for mine, param in zip(got, actor.parameters()):
+        torch.testing.assert_close(mine, param.grad)
+    assert not torch.equal(got[-1], torch.zeros_like(got[-1]))
+    with pytest.raises(ValueError, match="param_sizes"):
+        make_loss("pdqn", actor_blocks="taken")
+    with pytest.raises(ValueError, match="actor_blocks"):
+        make_loss("pdqn", actor_blocks="some")
+
+
+def test_trained_params_leave_the_other_outputs_alone():
+    mask = torch.tensor([True, False, False, True])
+    loss, modules = make_loss("pdqn", trained_params=mask, inverting_gradients=True)
+    loss(transitions("pdqn"))["loss_actor"].backward()
+    output_layer = modules.actor.module.net[-1]
+    assert torch.equal(output_layer.weight.grad[~mask], torch.zeros_like(output_layer.weight.grad[~mask]))
+    assert (output_layer.weight.grad[mask] != 0).any()
+
+
 def test_invert_gradients_fades_towards_the_bound():
     low, high = torch.zeros(3), torch.full((3,), 2.0)
     action = torch.tensor([1.8, 1.8, 1.0])

@@ -10,6 +10,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 from hybrid_tasks import make_specs
 from ris_torchrl.modules import (
     HybridActionLayout,
+    BoundedMLP,
     HybridEGreedyModule,
     ParamQNet,
     from_unit,
@@ -173,6 +174,14 @@ class TestHybridEGreedy:
         params = noisy["action", "params"]
         assert (params != 0).any() and (params >= low).all() and (params <= high).all()
 
+    def test_random_device_only_keeps_the_actors_parameters(self):
+        greedy = self.greedy()
+        greedy["action", "params"] = torch.tensor([0.3, -0.2, 0.1, 0.4]).expand(4000, 4).clone()
+        td = HybridEGreedyModule(self.spec, 1.0, 1.0, random_params=False)(greedy.clone())
+        counts = torch.bincount(td["action", "discrete"], minlength=3) / 4000
+        torch.testing.assert_close(counts, torch.full((3,), 1 / 3), atol=0.03, rtol=0)
+        assert torch.equal(td["action", "params"], greedy["action", "params"])
+
     def test_annealing_and_deterministic_mode(self):
         module = HybridEGreedyModule(self.spec, eps_init=1.0, eps_end=0.2, annealing_num_steps=10)
         module.step(5)
@@ -203,3 +212,12 @@ class TestHybridEGreedy:
             HybridEGreedyModule(self.spec, eps_init=0.1, eps_end=0.5)
         with pytest.raises(ValueError, match="annealing_num_steps"):
             HybridEGreedyModule(self.spec, annealing_num_steps=0)
+
+
+def test_bounded_mlp_starts_at_the_requested_output():
+    low, high = torch.tensor([-40.0, -40.0, 0.0]), torch.tensor([40.0, 40.0, 1.0])
+    net = BoundedMLP(5, low, high, (16,), init_std=1e-6, init_output=torch.tensor([0.0, 10.0, 0.9]))
+    out = net(torch.randn(7, 5))
+    torch.testing.assert_close(out, torch.tensor([0.0, 10.0, 0.9]).expand(7, 3), atol=1e-3, rtol=0)
+    mid = BoundedMLP(5, low, high, (16,), init_std=1e-6)(torch.randn(7, 5))
+    torch.testing.assert_close(mid, torch.tensor([0.0, 0.0, 0.5]).expand(7, 3), atol=1e-3, rtol=0)

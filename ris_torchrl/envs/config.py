@@ -14,7 +14,8 @@ from typing import Any
 
 PHASE_CONTROLLERS = ("ao", "optimal", "fixed", "random", "off")
 HARVEST_MODELS = ("linear", "logistic")
-ENERGY_ACCOUNTINGS = ("corrected", "paper")
+ENERGY_ACCOUNTINGS = ("packet", "corrected", "paper")
+MOVE_FRAMES = ("toward", "absolute")
 AOI_REWARDS = ("mean", "delta")
 
 SPEED_OF_LIGHT = 299_792_458.0
@@ -55,6 +56,10 @@ class SystemConfig:
     """Draw the UAV start uniformly in the area at every reset."""
     a_max: float = 20.0
     """Maximum move per slot along x and along y, m."""
+    move_frame: str = "toward"
+    """Frame of the action's move: toward (an offset in [-2 a_max, 2 a_max]^2 added to the move
+    toward the scheduled device clipped to a_max, the sum clipped again; same reachable moves)
+    or absolute (the paper's (a_x, a_y) in [-a_max, a_max]^2)."""
     observe_offsets: bool = True
     """Append each device's offset from the UAV, (q_n - q_U) / area, to the observation;
     False gives the paper's state of Eq. (23) exactly."""
@@ -118,8 +123,10 @@ class SystemConfig:
     """E_B[0] as a fraction of E_max."""
     z_min: float = 1e4
     """Z_min, bits an upload must carry to reset the AoI (calibrated)."""
-    energy_accounting: str = "corrected"
-    """corrected: uploads spend energy, the check uses harvested energy; paper: Eqs. (11), (16) literally."""
+    energy_accounting: str = "packet"
+    """packet: an upload spends P_D times the time its Z_min bits take (the whole window if it
+    fails); corrected: it spends the whole window (t_d - delta) P_D; both check the buffer after
+    charging. paper: Eqs. (11), (16) literally (nothing spent, pre-harvest check)."""
 
     # --- propulsion (Eq. 13; Zeng et al. 2019) ---------------------------------------------
     p_s: float = 79.85
@@ -209,6 +216,7 @@ class SystemConfig:
             fail("bits", self.bits, "an integer >= 2 with phase='fixed' (pi/2 must be a level)")
         choice("harvest", HARVEST_MODELS)
         choice("energy_accounting", ENERGY_ACCOUNTINGS)
+        choice("move_frame", MOVE_FRAMES)
         choice("aoi_reward", AOI_REWARDS)
 
         def points(name, size):

@@ -28,8 +28,7 @@ class RISUAVGymEnv(gym.Env):
         self.config = config.replace(**overrides) if overrides else config
         self._env = RISUAVEnv(self.config)
         n, cfg = self.config.n_devices, self.config
-        low = np.array([-cfg.a_max, -cfg.a_max, 0.0], dtype=np.float32)
-        high = np.array([cfg.a_max, cfg.a_max, cfg.t_d], dtype=np.float32)
+        low, high = (bound.numpy().astype(np.float32) for bound in RISUAVEnv.block_bounds(cfg))
         self.action_space = spaces.Tuple((
             spaces.Discrete(n),
             spaces.Tuple(tuple(spaces.Box(low, high, dtype=np.float32) for _ in range(n))),

@@ -19,7 +19,8 @@ class RISUAVEnv(EnvBase):
 
     Action: ``("action", "discrete")`` the scheduled IoTD n in [0, N) and ``("action", "params")``
     the N concatenated blocks (a_x [m], a_y [m], delta [s]); block k sits at [3k, 3k + 3) and only
-    the scheduled device's block is used. Observation (Eq. 23): UAV position / area, AoI / T,
+    the scheduled device's block is used; ``config.move_frame`` says how (a_x, a_y) become the
+    move (`move_of`). Observation (Eq. 23): UAV position / area, AoI / T,
     energy / E_max, then (``observe_offsets``) each device's offset from the UAV / area. Raw
     ``uav_position`` (m), ``aoi``, ``energy`` (J) and the slot metrics
     ``uav_energy`` (J), ``aoi_mean``, ``uploaded``, ``clipped`` are in every step's output.
@@ -47,8 +48,7 @@ class RISUAVEnv(EnvBase):
     def _make_specs(self) -> None:
         cfg, shape, dev = self.config, self.batch_size, self.device
         n = cfg.n_devices
-        low = torch.tensor([-cfg.a_max, -cfg.a_max, 0.0], device=dev).repeat(n)
-        high = torch.tensor([cfg.a_max, cfg.a_max, cfg.t_d], device=dev).repeat(n)
+        low, high = (bound.to(dev).repeat(n) for bound in self.block_bounds(cfg))
         self.action_spec = Composite(
             action=Composite(
                 discrete=Categorical(n, shape=shape, device=dev),
@@ -76,6 +76,29 @@ class RISUAVEnv(EnvBase):
         self.reward_spec = Unbounded(shape=(*shape, 1), device=dev)
         flag = lambda: Categorical(2, shape=(*shape, 1), dtype=torch.bool, device=dev)  # noqa: E731
         self.done_spec = Composite(done=flag(), terminated=flag(), truncated=flag(), shape=shape, device=dev)
+
+    @staticmethod
+    def block_bounds(config: SystemConfig) -> tuple[torch.Tensor, torch.Tensor]:
+        """(low, high) of one parameter block (a_x, a_y, delta): moves in [-a_max, a_max], or
+        offsets in [-2 a_max, 2 a_max] in the ``toward`` frame (so every move stays reachable)."""
+        reach = config.a_max * (2.0 if config.move_frame == "toward" else 1.0)
+        return torch.tensor([-reach, -reach, 0.0]), torch.tensor([reach, reach, config.t_d])
+
+    def move_of(self, scheduled: torch.Tensor, position: torch.Tensor, block_move: torch.Tensor) -> torch.Tensor:
+        """The move (..., 2), m, that the block's (a_x, a_y) asks for: itself (``absolute``), or in
+        the ``toward`` frame the move toward device ``scheduled`` clipped to a_max plus the offset,
+        clipped again to a_max per axis."""
+        a_max = self.config.a_max
+        if self.config.move_frame == "toward":
+            toward = (self.position_of(scheduled) - position).clamp(-a_max, a_max)
+            block_move = toward + block_move
+        return block_move.clamp(-a_max, a_max)
+
+    def block_move_of(self, scheduled: torch.Tensor, position: torch.Tensor, move: torch.Tensor) -> torch.Tensor:
+        """Inverse of `move_of` for a move (..., 2) in [-a_max, a_max]^2: the block's (a_x, a_y)."""
+        if self.config.move_frame == "toward":
+            return move - (self.position_of(scheduled) - position).clamp(-self.config.a_max, self.config.a_max)
+        return move
 
     # --- state ------------------------------------------------------------------------------
     def _layout(self, generator: torch.Generator, shape) -> torch.Tensor:
@@ -142,9 +165,9 @@ class RISUAVEnv(EnvBase):
         scheduled = tensordict["action", "discrete"].reshape(shape).long()
         blocks = tensordict["action", "params"].reshape(*shape, n, PARAMS_PER_DEVICE)
         block = blocks.gather(-2, scheduled[..., None, None].expand(*shape, 1, PARAMS_PER_DEVICE)).squeeze(-2)
-        move = block[..., :2].clamp(-cfg.a_max, cfg.a_max)
         delta = block[..., 2].clamp(0.0, cfg.t_d) * cfg.harvesting
         position, aoi, energy = tensordict["uav_position"], tensordict["aoi"], tensordict["energy"]
+        move = self.move_of(scheduled, position, block[..., :2])
 
         # 1. move, clip to the area, propulsion energy of the move flown (Eq. 13)
         target = position + move
@@ -169,8 +192,11 @@ class RISUAVEnv(EnvBase):
         paper = cfg.energy_accounting == "paper"
         budget = (energy if paper else available).gather(-1, scheduled[..., None]).squeeze(-1)
         transmits = budget >= needed
-        bits = upload_time * cfg.bandwidth * torch.log2(1.0 + cfg.p_d * gain_scheduled / cfg.sigma2)
-        uploaded = transmits & (bits >= cfg.z_min) & (upload_time > 0)
+        rate = cfg.bandwidth * torch.log2(1.0 + cfg.p_d * gain_scheduled / cfg.sigma2)
+        uploaded = transmits & (upload_time * rate >= cfg.z_min) & (upload_time > 0)
+        if cfg.energy_accounting == "packet":  # a sent packet ends the transmission
+            packet_time = torch.where(rate > 0, cfg.z_min / rate, torch.zeros_like(rate))  # no link: z_min = 0
+            needed = torch.where(uploaded, cfg.p_d * torch.minimum(packet_time, upload_time), needed)
         spent = 0.0 if paper else sched_mask * (needed * transmits)[..., None]
         new_energy = (available - spent).clamp_min(0.0)
         new_aoi = torch.where(sched_mask & uploaded[..., None], torch.ones_like(aoi), aoi + 1.0)

@@ -15,8 +15,9 @@ from .layout import hybrid_action_spec, param_bounds
 class HybridEGreedyModule(TensorDictModuleBase):
     """Replaces a greedy hybrid action by a uniformly random one with probability epsilon.
 
-    A random action draws the discrete index uniformly in [0, K) and every parameter uniformly in
-    its [low, high]. The other actions keep their discrete choice and, if ``param_noise_std`` > 0,
+    A random action draws the discrete index uniformly in [0, K) and, if ``random_params``,
+    every parameter uniformly in its [low, high] (else it keeps the actor's parameters, which
+    then carry every block's proposal to the randomly chosen one). The other actions keep their discrete choice and, if ``param_noise_std`` > 0,
     get Gaussian noise on the parameters (standard deviation in units of the half range, then
     clipped to the bounds). Epsilon decays linearly from ``eps_init`` to ``eps_end`` over
     ``annealing_num_steps`` calls of `step`. Acts only under ``ExplorationType.RANDOM``
@@ -30,6 +31,7 @@ class HybridEGreedyModule(TensorDictModuleBase):
 
     Keyword Args:
         param_noise_std: Gaussian noise on the kept parameters, fraction of the half range.
+        random_params: random actions also draw the parameters uniformly (P-DQN's exploration).
         action_key: root key of the hybrid action.
         scores_key: for P-DDPG: the actor's discrete scores. Random actions then draw the scores
             uniformly in [-1, 1] and the discrete index is their argmax, so the stored scores
@@ -45,6 +47,7 @@ class HybridEGreedyModule(TensorDictModuleBase):
         annealing_num_steps: int = 1000,
         *,
         param_noise_std: float = 0.0,
+        random_params: bool = True,
         action_key: NestedKey = "action",
         scores_key: NestedKey | None = None,
         device: torch.device | None = None,
@@ -66,6 +69,7 @@ class HybridEGreedyModule(TensorDictModuleBase):
         self.num_actions = spec["discrete"].n
         self.annealing_num_steps = annealing_num_steps
         self.param_noise_std = param_noise_std
+        self.random_params = random_params
         self.register_buffer("low", low.to(device))
         self.register_buffer("high", high.to(device))
         self.register_buffer("eps_init", torch.tensor(float(eps_init), device=device))
@@ -87,8 +91,10 @@ class HybridEGreedyModule(TensorDictModuleBase):
         if self.param_noise_std > 0:
             noise = torch.randn_like(params) * self.param_noise_std * (self.high - self.low) / 2
             params = torch.clamp(params + noise, self.low, self.high)
-        random_params = self.low + torch.rand_like(params) * (self.high - self.low)
-        tensordict.set(self.params_key, torch.where(explore.unsqueeze(-1), random_params, params))
+        if self.random_params:
+            random_params = self.low + torch.rand_like(params) * (self.high - self.low)
+            params = torch.where(explore.unsqueeze(-1), random_params, params)
+        tensordict.set(self.params_key, params)
         if self.scores_key is None:
             random_discrete = torch.randint_like(discrete, self.num_actions)
             tensordict.set(self.discrete_key, torch.where(explore, random_discrete, discrete))

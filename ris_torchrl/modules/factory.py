@@ -70,6 +70,7 @@ def make_pdqn_modules(
     critic_hidden_sizes: Sequence[int] = (400, 200),
     activation: type[nn.Module] = nn.ReLU,
     actor_init_std: float = 1e-4,
+    actor_init_params: Sequence[float] | None = None,
     observation_key: NestedKey = "observation",
     action_key: NestedKey = "action",
     action_value_key: NestedKey = "action_value",
@@ -87,6 +88,8 @@ def make_pdqn_modules(
         critic_hidden_sizes: hidden layers of the critic MLP (paper: [400, 200]).
         activation: activation class of both MLPs (paper: ReLU).
         actor_init_std: standard deviation of the actor's output-layer weights.
+        actor_init_params: the actor's initial output (P entries, physical units); default
+            mid-range.
         observation_key: tensordict key of the observation.
         action_key: root key of the hybrid action.
         action_value_key: tensordict key of the K values.
@@ -96,7 +99,8 @@ def make_pdqn_modules(
     params_key = unravel_key((action_key, "params"))
     actor = TensorDictModule(
         BoundedMLP(
-            state_size, layout.low, layout.high, actor_hidden_sizes, activation, actor_init_std
+            state_size, layout.low, layout.high, actor_hidden_sizes, activation, actor_init_std,
+            actor_init_params,
         ),
         in_keys=[observation_key],
         out_keys=[params_key],
@@ -122,6 +126,7 @@ def make_pddpg_modules(
     critic_hidden_sizes: Sequence[int] = (400, 200),
     activation: type[nn.Module] = nn.ReLU,
     actor_init_std: float = 1e-4,
+    actor_init_params: Sequence[float] | None = None,
     observation_key: NestedKey = "observation",
     action_key: NestedKey = "action",
     scores_key: NestedKey = "action_scores",
@@ -142,6 +147,7 @@ def make_pddpg_modules(
             hidden_sizes=actor_hidden_sizes,
             activation=activation,
             init_std=actor_init_std,
+            init_params=actor_init_params,
         ),
         in_keys=[observation_key],
         out_keys=[scores_key, params_key],

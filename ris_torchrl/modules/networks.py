@@ -30,7 +30,8 @@ class BoundedMLP(nn.Module):
 
     The forward is a pure function of the observation, so a population of these can be stacked
     with ``TensorDict.from_modules`` and evaluated with ``torch.vmap``. The output layer starts
-    with weights of standard deviation ``init_std`` and zero bias, i.e. mid-range outputs.
+    with weights of standard deviation ``init_std`` and a bias that puts the initial outputs at
+    ``init_output`` (physical units, shape (out,); default mid-range, i.e. zero bias).
     """
 
     def __init__(
@@ -41,11 +42,16 @@ class BoundedMLP(nn.Module):
         hidden_sizes: Sequence[int] = (400, 200),
         activation: type[nn.Module] = nn.ReLU,
         init_std: float = 1e-4,
+        init_output: torch.Tensor | None = None,
     ):
         super().__init__()
         self.net = _mlp(in_features, low.numel(), hidden_sizes, activation)
         nn.init.normal_(self.net[-1].weight, std=init_std)
         nn.init.zeros_(self.net[-1].bias)
+        if init_output is not None:
+            unit = to_unit(torch.as_tensor(init_output, dtype=low.dtype), low, high)
+            with torch.no_grad():
+                self.net[-1].bias.copy_(torch.atanh(unit.clamp(-0.99, 0.99)))
         self.register_buffer("low", low.clone())
         self.register_buffer("high", high.clone())
 
@@ -57,10 +63,13 @@ class BoundedMLP(nn.Module):
 class PDDPGActorNet(BoundedMLP):
     """P-DDPG actor (Hausknecht & Stone 2016): K discrete scores in [-1, 1] and all P parameters."""
 
-    def __init__(self, in_features: int, layout: HybridActionLayout, **kwargs):
+    def __init__(self, in_features: int, layout: HybridActionLayout, init_params=None, **kwargs):
         ones = torch.ones(layout.num_actions)
+        init_output = None if init_params is None else torch.cat(
+            [0 * ones, torch.as_tensor(init_params, dtype=ones.dtype)])
         super().__init__(
-            in_features, torch.cat([-ones, layout.low]), torch.cat([ones, layout.high]), **kwargs
+            in_features, torch.cat([-ones, layout.low]), torch.cat([ones, layout.high]),
+            init_output=init_output, **kwargs
         )
         self.num_actions = layout.num_actions
 

@@ -95,9 +95,13 @@ class HybridActorCriticLoss(LossModule):
         """Value of the greedy action at the actor's parameters, shape batch."""
         raise NotImplementedError
 
-    def _actor_objective(self, values: torch.Tensor) -> torch.Tensor:
+    def _actor_objective(self, values: torch.Tensor, tensordict: TensorDictBase) -> torch.Tensor:
         """What the actor maximises, shape batch."""
         raise NotImplementedError
+
+    def _ascent_mask(self, tensordict: TensorDictBase) -> torch.Tensor | None:
+        """Which actor outputs (batch, P) the actor loss may move; None: all."""
+        return None
 
     # --- TorchRL plumbing -----------------------------------------------------------------
     def _set_in_keys(self):
@@ -184,24 +188,31 @@ class HybridActorCriticLoss(LossModule):
         with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
             self.actor_network(td_copy)
         actions = [td_copy.get(key) for key in self.actor_network.out_keys]
-        if self.inverting_gradients:
+        mask = self._ascent_mask(tensordict)
+        shaped = self.inverting_gradients or mask is not None
+        if shaped:
             leaves = [action.detach().requires_grad_() for action in actions]
             td_copy.update(dict(zip(self.actor_network.out_keys, leaves)))
         frozen_critic_params = self.critic_network_params.detach()
         with frozen_critic_params.to_module(self.critic_network, preserve_module_state=False):
             self.critic_network(td_copy)
-        objective = self._actor_objective(td_copy.get(self._critic_value_key))
-        if self.inverting_gradients:
-            loss = self._inverted_ascent_loss(objective, actions, leaves)
+        objective = self._actor_objective(td_copy.get(self._critic_value_key), tensordict)
+        if shaped:
+            loss = self._shaped_ascent_loss(objective, actions, leaves, mask)
         else:
             loss = -objective
         return self._reduce_loss(loss, tensordict=tensordict, weights=weights)
 
-    def _inverted_ascent_loss(self, objective, actions, leaves) -> torch.Tensor:
-        """Per-sample loss equal to -objective whose gradient is the inverted ascent direction."""
+    def _shaped_ascent_loss(self, objective, actions, leaves, mask) -> torch.Tensor:
+        """Per-sample loss equal to -objective whose gradient is the ascent direction with respect
+        to the actor's outputs, inverted at the bounds (``inverting_gradients``) and restricted to
+        ``mask`` (when given)."""
         ascent = torch.cat(torch.autograd.grad(objective.sum(), leaves), -1)
         action = torch.cat(actions, -1)
-        ascent = invert_gradients(ascent, action.detach(), self.action_low, self.action_high)
+        if self.inverting_gradients:
+            ascent = invert_gradients(ascent, action.detach(), self.action_low, self.action_high)
+        if mask is not None:
+            ascent = ascent * mask
         surrogate = (action * ascent).sum(-1)
         return -objective.detach() - (surrogate - surrogate.detach())
 

@@ -58,5 +58,5 @@ class PDDPGLoss(HybridActorCriticLoss):
     def _greedy_value(self, values: torch.Tensor) -> torch.Tensor:
         return values.squeeze(-1)
 
-    def _actor_objective(self, values: torch.Tensor) -> torch.Tensor:
+    def _actor_objective(self, values: torch.Tensor, tensordict: TensorDictBase) -> torch.Tensor:
         return values.squeeze(-1)

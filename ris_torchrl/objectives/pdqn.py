@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
+from tensordict.nn import TensorDictModule
 from tensordict.utils import NestedKey
 
 from .hybrid_actor_critic import HybridActorCriticLoss
@@ -23,6 +25,9 @@ class PDQNLoss(HybridActorCriticLoss):
       like the value loss (as TorchRL's ``DDPGLoss``). Moves the actor only.
       With ``inverting_gradients=True`` the gradient with respect to x(s) is first scaled by the
       room left to the bounds (Hausknecht & Stone 2016); the reported value stays -sum_k Q.
+      With ``actor_blocks="taken"`` the actor maximises Q(s, k, x(s)) of the stored action k
+      only and moves only block k (an option of the reference P-DQN code: blocks are trained
+      where the critic has seen them executed).
 
     The critic may be the joint P-DQN critic or the multi-pass one: both map (observation,
     params) to K values. Build the networks with `make_pdqn_modules`;
@@ -41,6 +46,10 @@ class PDQNLoss(HybridActorCriticLoss):
         inverting_gradients: bound-aware actor gradients (needs the factory's actor).
         reduction: ``"mean"``, ``"sum"`` or ``"none"``.
         use_prioritized_weights: ``"auto"`` uses ``priority_weight`` when present.
+        actor_blocks: ``"all"`` (Eq. 35) or ``"taken"`` (see above).
+        param_sizes: the block sizes (p_1, ..., p_K); needed for ``actor_blocks="taken"``.
+        trained_params: boolean (P,): the parameters the actor loss moves (default all); the
+            others keep the actor's initial output.
     """
 
     @dataclass
@@ -83,5 +92,44 @@ class PDQNLoss(HybridActorCriticLoss):
     def _greedy_value(self, values: torch.Tensor) -> torch.Tensor:
         return values.max(-1).values
 
-    def _actor_objective(self, values: torch.Tensor) -> torch.Tensor:
+    def __init__(
+        self,
+        actor_network: TensorDictModule,
+        critic_network: TensorDictModule,
+        *,
+        loss_function: str = "l2",
+        delay_actor: bool = True,
+        delay_critic: bool = True,
+        inverting_gradients: bool = False,
+        reduction: str = "mean",
+        use_prioritized_weights: str | bool = "auto",
+        actor_blocks: str = "all",
+        param_sizes: Sequence[int] | None = None,
+        trained_params: torch.Tensor | None = None,
+    ) -> None:
+        if actor_blocks not in ("all", "taken"):
+            raise ValueError(f"actor_blocks={actor_blocks!r} is invalid: allowed 'all' or 'taken'")
+        if actor_blocks == "taken" and param_sizes is None:
+            raise ValueError("actor_blocks='taken' needs param_sizes (the block sizes p_1, ..., p_K)")
+        super().__init__(actor_network, critic_network, loss_function=loss_function, delay_actor=delay_actor,
+                         delay_critic=delay_critic, inverting_gradients=inverting_gradients, reduction=reduction,
+                         use_prioritized_weights=use_prioritized_weights)
+        self.actor_blocks = actor_blocks
+        if param_sizes is not None:
+            owner = torch.repeat_interleave(torch.arange(len(param_sizes)), torch.tensor(list(param_sizes)))
+            self.register_buffer("block_owner", owner)
+        self.register_buffer("trained_params", None if trained_params is None
+                             else torch.as_tensor(trained_params, dtype=torch.bool))
+
+    def _actor_objective(self, values: torch.Tensor, tensordict: TensorDictBase) -> torch.Tensor:
+        if self.actor_blocks == "taken":
+            return self._chosen_value(values, tensordict)
         return values.sum(-1)
+
+    def _ascent_mask(self, tensordict: TensorDictBase) -> torch.Tensor | None:
+        mask = None if self.trained_params is None else self.trained_params.float()
+        if self.actor_blocks == "taken":
+            taken = tensordict.get(self.tensor_keys.action_discrete).reshape(tensordict.batch_size).long()
+            block = (self.block_owner == taken.unsqueeze(-1)).float()
+            mask = block if mask is None else block * mask
+        return mask

@@ -12,12 +12,34 @@ import math
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
+from torch import nn
 
 from ..envs.channels import distance, path_gain, serving_ris, with_height
 from ..envs.energy import max_endurance_speed
 from ..envs.ris_uav import PARAMS_PER_DEVICE, RISUAVEnv
 
 ACTION_KEYS = [("action", "discrete"), ("action", "params")]
+
+
+def upload_time(cfg, device_positions: torch.Tensor, ris_positions: torch.Tensor, position: torch.Tensor,
+                margin: float) -> torch.Tensor:
+    """tau_n (..., P, N), s, each device at ``device_positions`` (..., N, 2) needs to upload
+    ``margin`` Z_min bits to a UAV at each of the points ``position`` (..., P, 2), from the mean
+    channel (path loss only, RIS phases aligned)."""
+    uav = with_height(position, cfg.h_u)[..., None, :]
+    devices = with_height(device_positions, 0.0)[..., None, :, :]
+    amplitude = path_gain(distance(uav, devices), cfg.k1, cfg).sqrt()
+    if cfg.phase != "off":
+        ris = serving_ris(devices, ris_positions)
+        reflected = path_gain(distance(uav, ris), cfg.k2, cfg) * path_gain(distance(devices, ris), cfg.k3, cfg)
+        amplitude = amplitude + cfg.n_elements * reflected.sqrt()
+    rate = cfg.bandwidth * torch.log2(1.0 + cfg.p_d * amplitude.square() / cfg.sigma2)
+    return margin * cfg.z_min / rate
+
+
+def can_upload(cfg, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
+    """Whether each device can upload within the slot with the energy in its buffer."""
+    return (upload_time <= cfg.t_d) & (energy >= upload_time * cfg.p_d)
 
 
 class _HeuristicPolicy(TensorDictModuleBase):
@@ -31,8 +53,10 @@ class _HeuristicPolicy(TensorDictModuleBase):
         self.env = env
 
     def _write(self, tensordict: TensorDictBase, scheduled, move, delta) -> TensorDictBase:
+        """Write the action that flies ``move`` (m, in [-a_max, a_max]^2) in the env's move frame."""
         n = self.config.n_devices
-        block = torch.cat([move, delta[..., None]], -1)
+        block_move = self.env.block_move_of(scheduled, tensordict["uav_position"], move)
+        block = torch.cat([block_move, delta[..., None]], -1)
         params = torch.zeros(*scheduled.shape, n, PARAMS_PER_DEVICE, device=move.device)
         params.scatter_(-2, scheduled[..., None, None].expand(*scheduled.shape, 1, PARAMS_PER_DEVICE),
                         block[..., None, :])
@@ -114,21 +138,10 @@ class GreedyPolicy(_HeuristicPolicy):
         self.margin = margin
 
     def _upload_time(self, position: torch.Tensor) -> torch.Tensor:
-        """tau_n (..., P, N), s, each device needs to upload Z_min bits to a UAV at each of the
-        points ``position`` (..., P, 2)."""
-        cfg, env = self.config, self.env
-        uav = with_height(position, cfg.h_u)[..., None, :]
-        devices = with_height(env.device_positions, 0.0)[..., None, :, :]
-        amplitude = path_gain(distance(uav, devices), cfg.k1, cfg).sqrt()
-        if cfg.phase != "off":
-            ris = serving_ris(devices, env.ris_positions)
-            reflected = path_gain(distance(uav, ris), cfg.k2, cfg) * path_gain(distance(devices, ris), cfg.k3, cfg)
-            amplitude = amplitude + cfg.n_elements * reflected.sqrt()
-        rate = cfg.bandwidth * torch.log2(1.0 + cfg.p_d * amplitude.square() / cfg.sigma2)
-        return self.margin * cfg.z_min / rate
+        return upload_time(self.config, self.env.device_positions, self.env.ris_positions, position, self.margin)
 
     def _can_upload(self, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
-        return (upload_time <= self.config.t_d) & (energy >= upload_time * self.config.p_d)
+        return can_upload(self.config, upload_time, energy)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Write the greedy device, move and charging time (see the class docstring)."""
@@ -153,3 +166,31 @@ class GreedyPolicy(_HeuristicPolicy):
         tau = upload_time.gather(-1, scheduled[..., None]).squeeze(-1)
         delta = torch.where(can_upload.any(-1), cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
         return self._write(tensordict, scheduled, move, delta)
+
+
+class TowardDeviceRule(nn.Module):
+    """Every device's parameter block by rule (the actor of ``algo=dqn``): block k flies toward
+    device k (a_max per axis) and charges for the slot minus the upload time that `GreedyPolicy`
+    estimates for device k from the new position (the whole slot if k cannot upload there).
+
+    ``forward(uav_position (..., 2), energy (..., N)) -> params (..., 3 N)`` in the env's move
+    frame, for any batch of envs with ``env``'s (fixed) device layout.
+    """
+
+    def __init__(self, env: RISUAVEnv, margin: float = 2.0):
+        super().__init__()
+        if env.config.resample_layout:
+            raise ValueError("TowardDeviceRule needs a fixed layout: allowed resample_layout=False")
+        self.config, self.margin = env.config, margin
+        self.register_buffer("devices", env.device_positions.reshape(-1, env.config.n_devices, 2)[0].clone())
+        self.register_buffer("ris", env.ris_positions.clone())
+
+    def forward(self, position: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
+        """The K blocks (a_x, a_y, delta) for a UAV at ``position`` with device buffers ``energy``."""
+        cfg = self.config
+        toward = (self.devices - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)  # (..., K, 2)
+        tau = upload_time(cfg, self.devices, self.ris, position[..., None, :] + toward, self.margin)
+        tau = tau.diagonal(dim1=-2, dim2=-1)  # device k's upload time after flying toward k
+        delta = torch.where(can_upload(cfg, tau, energy), cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
+        block_move = toward if cfg.move_frame == "absolute" else torch.zeros_like(toward)
+        return torch.cat([block_move, delta[..., None]], -1).flatten(-2)

@@ -9,15 +9,20 @@ critic_lr: 3.0e-4
 hidden_sizes: [400, 200]
 gamma: 0.9                # the P-DQN reference value; 0.99 learned nothing in 40 generations (docs/agents.md)
 reward_scale: 0.01         # rewards enter the replay buffer scaled (fitness is not)
+aoi_shaping: true          # potential-based shaping with Phi = -mean AoI / (1 - gamma) (train.learning_reward)
 tau: 0.01                # soft target update (Eqs. 36-37)
 alpha: 0.6               # PER prioritisation (Eq. 31)
 beta: 0.4                # PER importance sampling, annealed to 1 (Eq. 33)
 eps_init: 1.0            # epsilon-greedy (Algorithm 2), annealed over trainer.explore_fraction
 eps_end: 0.05
-param_noise_std: 0.1
+param_noise_std: 0.0      # Gaussian noise on the actor's parameters (fraction of the half range)
+explore_params: actor     # random actions: redraw the device only (actor) or also the parameters (uniform, P-DQN's)
+initial_delta: 0.9        # the actor's initial charging time, s (null: mid-range, the reference init)
 population_init_std: 0.1  # output-layer init of the GA individuals (diverse behaviours)
 mutation_rate: 0.9
 mutation_scale: 0.1
 mutation_fraction: 0.1
 grad_clip: 10.0
 inverting_gradients: true
+actor_trains: all         # all: the actor's gradient moves every parameter; charge: only the charging times
+actor_blocks: all         # all: the actor ascends sum_k Q_k (Eq. 35); taken: Q of the stored device, its block only
