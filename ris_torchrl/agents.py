@@ -7,10 +7,8 @@ from dataclasses import dataclass
 import torch
 from omegaconf import DictConfig
 from tensordict.nn import TensorDictModule, TensorDictSequential
-from torchrl.objectives import SoftUpdate
-
 from torchrl.modules import MLP, QValueModule
-from torchrl.objectives import DQNLoss
+from torchrl.objectives import DQNLoss, SoftUpdate
 
 from .modules import HybridEGreedyModule, make_pddpg_modules, make_pdqn_modules
 from .objectives import PDDPGLoss, PDQNLoss
