@@ -24,5 +24,5 @@ mutation_scale: 0.1
 mutation_fraction: 0.1
 grad_clip: 10.0
 inverting_gradients: true
-actor_trains: all         # all: the actor's gradient moves every parameter; charge: only the charging times
+actor_trains: charge      # the actor's gradient moves the charging times only (all: every parameter, Eq. 35 as printed)
 actor_blocks: all         # all: the actor ascends sum_k Q_k (Eq. 35); taken: Q of the stored device, its block only

@@ -2,8 +2,9 @@
 # learning: every learner at the default training budget (trainer/default.yaml) next to the
 # heuristics, 3 seeds: evaluation AoI and energy with 95 % intervals, the learning curves.
 #   ris-train -m +experiment=learning   then   ris-report multirun/learning/<time>
-# The frozen-actor ablation of AO-IPDQN (its own sweep, reported on its own: its algo.name is ipdqn):
-#   ris-train -m +experiment=learning algo=ipdqn algo.actor_lr=0
+# Ablations of AO-IPDQN, each its own sweep reported on its own (their algo.name is ipdqn):
+#   ris-train -m +experiment=learning algo=ipdqn algo.actor_lr=0          (the actor frozen)
+#   ris-train -m +experiment=learning algo=ipdqn algo.actor_trains=all    (Eq. 35 on every parameter)
 defaults:
   - /launcher: local
 report:
