@@ -346,7 +346,7 @@ def test_invalid_override_names_the_field(runs):
     result = runs.get("bad_e_max")
     assert result.returncode != 0
     assert "e_max" in result.stderr and "-1" in result.stderr
-    assert "allowed" in result.stderr and "(0, " in result.stderr  # the allowed range
+    assert "allowed" in result.stderr and "[1e-30, " in result.stderr  # the allowed range
     assert "Traceback" not in result.stderr
     assert not (runs.root / "bad_e_max" / "summary.json").exists()
 

@@ -20,6 +20,7 @@ AOI_REWARDS = ("mean", "delta")
 
 SPEED_OF_LIGHT = 299_792_458.0
 LARGEST = 1e30  # bound of every magnitude: the model runs in float32
+SMALLEST = 1e-30  # smallest positive value of a scale (an energy over omega, a ratio over E_max stays finite)
 
 
 def dbm_to_watt(dbm: float) -> float:
@@ -179,8 +180,8 @@ class SystemConfig:
 
         def positive(name):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 < value <= LARGEST):
-                fail(name, value, f"a number in (0, {LARGEST:g}]")
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and SMALLEST <= value <= LARGEST):
+                fail(name, value, f"a number in [{SMALLEST:g}, {LARGEST:g}]")
 
         def integer_in(name, low, high):
             value = getattr(self, name)
