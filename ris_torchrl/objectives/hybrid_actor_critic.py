@@ -18,6 +18,21 @@ class HybridActorCriticLoss(LossModule):
     The critic reads the actor's outputs (the stored ones in the value loss, fresh ones in the
     actor loss). Subclasses say how the critic's output becomes the value of the stored action,
     the greedy value of a state and the actor's objective.
+
+    Args:
+        actor_network: the actor, observation -> its outputs (all parameters; for P-DDPG also
+            the discrete scores).
+        critic_network: the critic, reading every actor output.
+
+    Keyword Args:
+        loss_function: ``"l2"``, ``"l1"`` or ``"smooth_l1"`` for the value loss.
+        delay_actor: keep a target copy of the actor.
+        delay_critic: keep a target copy of the critic.
+        inverting_gradients: bound-aware actor gradients (needs the factory's actor).
+        reduction: ``"mean"``, ``"sum"`` or ``"none"``.
+        use_prioritized_weights: ``"auto"`` uses ``priority_weight`` when present.
+        trained_params: boolean mask over the actor's concatenated outputs: the ones the actor
+            loss moves (default all); the others keep the actor's initial output.
     """
 
     default_value_estimator = ValueEstimators.TD0
@@ -42,6 +57,7 @@ class HybridActorCriticLoss(LossModule):
         inverting_gradients: bool = False,
         reduction: str = "mean",
         use_prioritized_weights: str | bool = "auto",
+        trained_params: torch.Tensor | None = None,
     ) -> None:
         missing = [key for key in actor_network.out_keys if key not in critic_network.in_keys]
         if missing:
@@ -66,6 +82,8 @@ class HybridActorCriticLoss(LossModule):
                 )
             self.register_buffer("action_low", bounds[0].detach().clone())
             self.register_buffer("action_high", bounds[1].detach().clone())
+        self.register_buffer("trained_params", None if trained_params is None
+                             else torch.as_tensor(trained_params, dtype=torch.bool))
         self.convert_to_functional(
             actor_network, "actor_network", create_target_params=delay_actor
         )
@@ -101,7 +119,7 @@ class HybridActorCriticLoss(LossModule):
 
     def _ascent_mask(self, tensordict: TensorDictBase) -> torch.Tensor | None:
         """Which actor outputs (batch, P) the actor loss may move; None: all."""
-        return None
+        return None if self.trained_params is None else self.trained_params.float()
 
     # --- TorchRL plumbing -----------------------------------------------------------------
     def _set_in_keys(self):

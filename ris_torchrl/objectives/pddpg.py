@@ -23,7 +23,7 @@ class PDDPGLoss(HybridActorCriticLoss):
     actor only.
 
     Build the networks with `make_pddpg_modules`. Arguments as in
-    `PDQNLoss`.
+    `HybridActorCriticLoss`.
     """
 
     @dataclass

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import torch
 from tensordict import TensorDictBase
@@ -40,16 +41,11 @@ class PDQNLoss(HybridActorCriticLoss):
         critic_network: critic, observation and parameters -> ``action_value`` (K values).
 
     Keyword Args:
-        loss_function: ``"l2"``, ``"l1"`` or ``"smooth_l1"`` for the value loss.
-        delay_actor: keep a target copy of the actor.
-        delay_critic: keep a target copy of the critic.
-        inverting_gradients: bound-aware actor gradients (needs the factory's actor).
-        reduction: ``"mean"``, ``"sum"`` or ``"none"``.
-        use_prioritized_weights: ``"auto"`` uses ``priority_weight`` when present.
         actor_blocks: ``"all"`` (Eq. 35) or ``"taken"`` (see above).
         param_sizes: the block sizes (p_1, ..., p_K); needed for ``actor_blocks="taken"``.
-        trained_params: boolean (P,): the parameters the actor loss moves (default all); the
-            others keep the actor's initial output.
+        **kwargs: the keyword arguments of `HybridActorCriticLoss` (``loss_function``,
+            ``delay_actor``, ``delay_critic``, ``inverting_gradients``, ``reduction``,
+            ``use_prioritized_weights``, ``trained_params``).
     """
 
     @dataclass
@@ -97,29 +93,19 @@ class PDQNLoss(HybridActorCriticLoss):
         actor_network: TensorDictModule,
         critic_network: TensorDictModule,
         *,
-        loss_function: str = "l2",
-        delay_actor: bool = True,
-        delay_critic: bool = True,
-        inverting_gradients: bool = False,
-        reduction: str = "mean",
-        use_prioritized_weights: str | bool = "auto",
         actor_blocks: str = "all",
         param_sizes: Sequence[int] | None = None,
-        trained_params: torch.Tensor | None = None,
+        **kwargs: Any,
     ) -> None:
         if actor_blocks not in ("all", "taken"):
             raise ValueError(f"actor_blocks={actor_blocks!r} is invalid: allowed 'all' or 'taken'")
         if actor_blocks == "taken" and param_sizes is None:
             raise ValueError("actor_blocks='taken' needs param_sizes (the block sizes p_1, ..., p_K)")
-        super().__init__(actor_network, critic_network, loss_function=loss_function, delay_actor=delay_actor,
-                         delay_critic=delay_critic, inverting_gradients=inverting_gradients, reduction=reduction,
-                         use_prioritized_weights=use_prioritized_weights)
+        super().__init__(actor_network, critic_network, **kwargs)
         self.actor_blocks = actor_blocks
         if param_sizes is not None:
             owner = torch.repeat_interleave(torch.arange(len(param_sizes)), torch.tensor(list(param_sizes)))
             self.register_buffer("block_owner", owner)
-        self.register_buffer("trained_params", None if trained_params is None
-                             else torch.as_tensor(trained_params, dtype=torch.bool))
 
     def _actor_objective(self, values: torch.Tensor, tensordict: TensorDictBase) -> torch.Tensor:
         if self.actor_blocks == "taken":
@@ -127,7 +113,7 @@ class PDQNLoss(HybridActorCriticLoss):
         return values.sum(-1)
 
     def _ascent_mask(self, tensordict: TensorDictBase) -> torch.Tensor | None:
-        mask = None if self.trained_params is None else self.trained_params.float()
+        mask = super()._ascent_mask(tensordict)
         if self.actor_blocks == "taken":
             taken = tensordict.get(self.tensor_keys.action_discrete).reshape(tensordict.batch_size).long()
             block = (self.block_owner == taken.unsqueeze(-1)).float()
