@@ -62,3 +62,13 @@ def test_smoke_experiment_end_to_end(name, tmp_path):
     assert "Missing runs" not in markdown
     assert (tmp_path / "report" / EXPERIMENTS[name]).stat().st_size > 0
     assert (tmp_path / "report" / EXPERIMENTS[name]).with_suffix(".pdf").stat().st_size > 0
+
+
+def test_ipdqn_literal_switches_every_learning_deviation_back():
+    config = compose("algo=ipdqn_literal")
+    algo, env = config["algo"], config["env"]
+    assert (env["move_frame"], env["energy_accounting"]) == ("absolute", "corrected")
+    assert (algo["explore_params"], algo["param_noise_std"], algo["initial_delta"]) == ("uniform", 0.1, None)
+    assert (algo["aoi_shaping"], algo["actor_trains"], algo["actor_blocks"]) == (False, "all", "all")
+    default = compose("algo=ipdqn")
+    assert (default["env"]["move_frame"], default["algo"]["actor_trains"]) == ("toward", "charge")
