@@ -1,4 +1,4 @@
-"""Calibration measurements of the open defaults (spec section 6), printed as Markdown tables.
+"""Calibration measurements of the open defaults (docs/system-model.md, "Calibration"), printed as Markdown tables.
 
 Every row is the mean (and the standard error) over ``--episodes`` episodes of the default layout,
 run as one batch; each table varies one parameter around the defaults of ``SystemConfig``.
@@ -53,21 +53,26 @@ def link_budget() -> str:
     """Mean rate and harvested energy per slot vs horizontal distance, direct vs RIS-assisted."""
     cfg = SystemConfig(phase="optimal")
     samples = 4000
-    lines = ["\n**Link budget** (UAV above the RIS or at distance d from the device; delta = 0.5 s; "
-             f"mean over {samples} fading draws; RIS link with the `optimal` phases)\n",
-             "| horizontal distance d (m) | direct rate (Mbit/s) | direct E_H per 0.5 s (J) "
-             "| RIS-only rate, UAV above RIS, device at d from RIS (Mbit/s) | RIS E_H (J) |",
-             "| --- | --- | --- | --- | --- |"]
+    lines = [
+        "\n**Link budget** (UAV above the RIS or at distance d from the device; delta = 0.5 s; "
+        f"mean over {samples} fading draws; RIS link with the `optimal` phases)\n",
+        "| horizontal distance d (m) | direct rate (Mbit/s) | direct E_H per 0.5 s (J) "
+        "| RIS-only rate, UAV above RIS, device at d from RIS (Mbit/s) | RIS E_H (J) |",
+        "| --- | --- | --- | --- | --- |",
+    ]
     ris = torch.tensor(cfg.ris_positions[0])
     for d in (0.0, 10.0, 20.0, 50.0, 100.0, 200.0):
         uav = torch.tensor([0.0, 0.0, cfg.h_u]).expand(samples, 3)
         device = torch.tensor([d, 0.0, 0.0]).expand(samples, 3)
-        h_d = channels.direct_channel(channels.distance(uav, device), channels.complex_normal((samples,), None, "cpu"), cfg)
+        h_d = channels.direct_channel(
+            channels.distance(uav, device), channels.complex_normal((samples,), None, "cpu"), cfg
+        )
         uav_r = channels.with_height(ris[:2], cfg.h_u).expand(samples, 3)
         device_r = (ris * torch.tensor([1.0, 1.0, 0.0]) + torch.tensor([d, 0.0, 0.0])).expand(samples, 1, 3)
         h_ur = channels.uav_ris_channel(uav_r, ris, cfg)
-        h_rd = channels.ris_device_channel(ris.expand(samples, 3), device_r,
-                                           channels.complex_normal((samples, 1, cfg.n_elements), None, "cpu"), cfg)
+        h_rd = channels.ris_device_channel(
+            ris.expand(samples, 3), device_r, channels.complex_normal((samples, 1, cfg.n_elements), None, "cpu"), cfg
+        )
         cascade = channels.cascade_coefficients(h_rd, h_ur)[:, 0]
         zero = torch.zeros(samples, dtype=cascade.dtype)
         reflection = configure("optimal", zero, cascade, cfg.bits, cfg.ao_iters, None)
@@ -87,19 +92,39 @@ def main() -> None:
     args = parser.parse_args()
     n = args.episodes
     defaults = SystemConfig()
-    print(f"Defaults: z_min = {defaults.z_min:g} bit, e_max = {defaults.e_max:g} J, omega = {defaults.omega:g} J; "
-          f"{n} episodes each.")
-    print(table("UAV altitude (greedy, phase ao vs off)",
-                [(f"h_u={h:g}, phase={ph}", evaluate("greedy", n, h_u=h, phase=ph))
-                 for h in (10.0, 15.0) for ph in ("ao", "off")]))
-    print(table("Decisions matter (default scenario)",
-                [(p, evaluate(p, n)) for p in ("greedy", "random", "fixed")]))
-    print(table("The RIS matters (greedy)",
-                [(f"phase={ph}", evaluate("greedy", n, phase=ph)) for ph in ("ao", "optimal", "off")]))
-    print(table("Z_min sweep (greedy)",
-                [(f"z_min={z:g}", evaluate("greedy", n, z_min=z)) for z in (3e3, 1e4, 3e4, 1e5, 3e5)]))
-    print(table("E_max sweep (greedy)",
-                [(f"e_max={e:g}", evaluate("greedy", n, e_max=e)) for e in (5e-7, 1e-6, 2e-6, 5e-6, 1e-5)]))
+    print(
+        f"Defaults: z_min = {defaults.z_min:g} bit, e_max = {defaults.e_max:g} J, omega = {defaults.omega:g} J; "
+        f"{n} episodes each."
+    )
+    print(
+        table(
+            "UAV altitude (greedy, phase ao vs off)",
+            [
+                (f"h_u={h:g}, phase={ph}", evaluate("greedy", n, h_u=h, phase=ph))
+                for h in (10.0, 15.0)
+                for ph in ("ao", "off")
+            ],
+        )
+    )
+    print(table("Decisions matter (default scenario)", [(p, evaluate(p, n)) for p in ("greedy", "random", "fixed")]))
+    print(
+        table(
+            "The RIS matters (greedy)",
+            [(f"phase={ph}", evaluate("greedy", n, phase=ph)) for ph in ("ao", "optimal", "off")],
+        )
+    )
+    print(
+        table(
+            "Z_min sweep (greedy)",
+            [(f"z_min={z:g}", evaluate("greedy", n, z_min=z)) for z in (3e3, 1e4, 3e4, 1e5, 3e5)],
+        )
+    )
+    print(
+        table(
+            "E_max sweep (greedy)",
+            [(f"e_max={e:g}", evaluate("greedy", n, e_max=e)) for e in (5e-7, 1e-6, 2e-6, 5e-6, 1e-5)],
+        )
+    )
     print(link_budget())
 
 

@@ -37,8 +37,11 @@ def _optimal(h0, c, bits):
     total = h0 + np.sum(c * unit[start])
     best_value, best_levels = abs(total), start.copy()
     levels = start.copy()
-    events = sorted((np.remainder(theta[m] + (l + 0.5) * step, 2 * np.pi), m) for m in range(len(c))
-                    for l in range(n_levels))
+    events = sorted(
+        (np.remainder(theta[m] + (level + 0.5) * step, 2 * np.pi), m)
+        for m in range(len(c))
+        for level in range(n_levels)
+    )
     for _, m in events:
         old = levels[m]
         levels[m] = (old + 1) % n_levels
@@ -67,32 +70,36 @@ def _ao(h0, c, bits, iters, rng):
 
 
 def numpy_step(state, action, cfg, rng):
-    """One slot of one environment (spec section 4, corrected accounting, linear harvest)."""
+    """One slot of one environment (the slot of docs/system-model.md, corrected accounting, linear harvest)."""
     pos, aoi, energy, devices = state
     n = int(action[0])
-    a_x, a_y, delta = action[1][3 * n: 3 * n + 3]
+    a_x, a_y, delta = action[1][3 * n : 3 * n + 3]
     a_x, a_y = np.clip([a_x, a_y], -cfg.a_max, cfg.a_max)
     delta = float(np.clip(delta, 0, cfg.t_d))
     target = pos + np.array([a_x, a_y])
     new = np.clip(target, 0, [cfg.x_max, cfg.y_max])
     v = np.linalg.norm(new - pos) / cfg.t_d
     ratio = (v / cfg.v_h) ** 2
-    power = (cfg.p_s * (1 + 3 * v**2 / cfg.u_r**2) + cfg.p_m * math.sqrt(math.sqrt(1 + ratio**2 / 4) - ratio / 2)
-             + 0.5 * cfg.d0 * cfg.rho * cfg.z * cfg.g * v**3)
+    power = (
+        cfg.p_s * (1 + 3 * v**2 / cfg.u_r**2)
+        + cfg.p_m * math.sqrt(math.sqrt(1 + ratio**2 / 4) - ratio / 2)
+        + 0.5 * cfg.d0 * cfg.rho * cfg.z * cfg.g * v**3
+    )
     uav = np.array([*new, cfg.h_u])
     ris = np.array(cfg.ris_positions[0])
     dev3 = np.c_[devices, np.zeros(len(devices))]
     d_ud = np.maximum(np.linalg.norm(dev3 - uav, axis=1), 1.0)
     g_ud = (rng.standard_normal(len(devices)) + 1j * rng.standard_normal(len(devices))) / math.sqrt(2)
     r = cfg.r_ud
-    h_ud = np.sqrt(cfg.alpha_0 * d_ud ** -cfg.k1) * (math.sqrt(r / (r + 1)) * np.exp(-2j * np.pi * d_ud / cfg.wavelength)
-                                                     + math.sqrt(1 / (r + 1)) * g_ud)
+    h_ud = np.sqrt(cfg.alpha_0 * d_ud**-cfg.k1) * (
+        math.sqrt(r / (r + 1)) * np.exp(-2j * np.pi * d_ud / cfg.wavelength) + math.sqrt(1 / (r + 1)) * g_ud
+    )
     d_ur = max(np.linalg.norm(uav - ris), 1.0)
-    h_ur = math.sqrt(cfg.alpha_0 * d_ur ** -cfg.k2) * _steering((uav - ris)[:2] / d_ur, cfg)
+    h_ur = math.sqrt(cfg.alpha_0 * d_ur**-cfg.k2) * _steering((uav - ris)[:2] / d_ur, cfg)
     d_rd = np.maximum(np.linalg.norm(dev3 - ris, axis=1), 1.0)
     m = cfg.m_r * cfg.m_c
     los = np.stack([_steering((dev3[k] - ris)[:2] / d_rd[k], cfg) for k in range(len(devices))])
-    amplitude = np.sqrt(cfg.alpha_0 * d_rd ** -cfg.k3)
+    amplitude = np.sqrt(cfg.alpha_0 * d_rd**-cfg.k3)
     los = (amplitude * math.sqrt(cfg.r_rd / (cfg.r_rd + 1)))[:, None] * los
     scale = amplitude * math.sqrt(1 / (cfg.r_rd + 1))
     g_n = (rng.standard_normal(m) + 1j * rng.standard_normal(m)) / math.sqrt(2)
@@ -120,8 +127,10 @@ def numpy_step(state, action, cfg, rng):
 
 
 def numpy_steps_per_second(cfg, env, envs, slots, rng):
-    states = [(np.zeros(2), np.ones(cfg.n_devices), np.full(cfg.n_devices, cfg.e_max), env.device_positions.numpy())
-              for _ in range(envs)]
+    states = [
+        (np.zeros(2), np.ones(cfg.n_devices), np.full(cfg.n_devices, cfg.e_max), env.device_positions.numpy())
+        for _ in range(envs)
+    ]
     low = np.tile([-cfg.a_max, -cfg.a_max, 0.0], cfg.n_devices)
     high = np.tile([cfg.a_max, cfg.a_max, cfg.t_d], cfg.n_devices)
     start = time.perf_counter()

@@ -4,7 +4,7 @@ population rollout over rolling out the individuals one after another.
     python benchmarks/train_throughput.py [--generations 3] [--phase ao]
 
 Paper setting: psi = 10 actors plus the RL actor, T = 120 slots, networks [400, 200], batch 128,
-120 updates per generation (the default trainer). Figures go to benchmarks/README.md.
+the default trainer's updates per generation (conf/trainer/default.yaml). Figures go to benchmarks/README.md.
 """
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from omegaconf import OmegaConf
 from tensordict.nn import TensorDictSequential
 
 from ris_torchrl import RISUAVEnv, SystemConfig
-from ris_torchrl.agents import build_agent, make_population, update
-from ris_torchrl.collectors import EvolutionaryCollector
+from ris_torchrl.agents import build_agent, make_population
+from ris_torchrl.collectors import EvolutionaryCollector, Population
 from ris_torchrl.replay import make_replay_buffer
 
 CONF = "ris_torchrl/conf"
@@ -34,7 +34,7 @@ def one_by_one(collector: EvolutionaryCollector, params, config: SystemConfig) -
         params[index].to_module(actor.module)
         greedy = TensorDictSequential(actor, collector.critic)
 
-        def policy(td):
+        def policy(td, greedy=greedy):
             greedy(td)
             td[collector.discrete_key] = td[collector.action_value_key].argmax(-1)
             return td
@@ -54,28 +54,25 @@ def main() -> None:
     config = SystemConfig(phase=args.phase)
     torch.manual_seed(0)
     env = RISUAVEnv(config, batch_size=(algo.population + 1,), seed=0)
-    agent = build_agent(algo, env, anneal_frames=10**6)
-    individuals = make_population(algo, env)
-    collector = EvolutionaryCollector(env, agent.actor, agent.critic, individuals, exploration=agent.exploration,
-                                      generations=args.generations, seed=0)
     buffer = make_replay_buffer(10**6, trainer.batch_size, prioritized=True)
+    agent = build_agent(algo, env, buffer, anneal_frames=10**6, beta_steps=10**6)
+    population = Population(make_population(algo, env), seed=0)
+    collector = EvolutionaryCollector(
+        env, agent.actor, agent.critic, population, exploration=agent.exploration, generations=args.generations
+    )
     rollout_s, update_s = [], []
     batches = iter(collector)
     for _ in range(args.generations):
         tic = time.perf_counter()
-        batch = next(batches)
-        buffer.extend(batch.select("observation", "action", "next").reshape(-1))
+        agent.learner.store(next(batches))
         rollout_s.append(time.perf_counter() - tic)
         tic = time.perf_counter()
-        for _ in range(trainer.updates_per_generation):
-            sample = buffer.sample()
-            update(agent, sample, algo.grad_clip)
-            buffer.update_tensordict_priority(sample)
+        agent.learner.learn(trainer.updates_per_generation)
         update_s.append(time.perf_counter() - tic)
     rollout, updates = sum(rollout_s) / len(rollout_s), sum(update_s) / len(update_s)
-    sequential = one_by_one(collector, collector.evaluated, config)
+    sequential = one_by_one(collector, population.evaluated, config)
     vectorised_tic = time.perf_counter()
-    collector.rollout(collector.evaluated)
+    collector.rollout(population.evaluated)
     vectorised = time.perf_counter() - vectorised_tic
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads, phase {args.phase}\n")
     print("| quantity | seconds |")
@@ -83,10 +80,14 @@ def main() -> None:
     print(f"| rollout of psi + 1 = {algo.population + 1} episodes (one generation) | {rollout:.2f} |")
     print(f"| {trainer.updates_per_generation} gradient updates (batch {trainer.batch_size}, PER) | {updates:.2f} |")
     print(f"| generation total | {rollout + updates:.2f} |")
-    print(f"| default run estimate ({trainer.generations} generations, without evaluations) | "
-          f"{trainer.generations * (rollout + updates):.0f} |")
-    print(f"\npopulation rollout: vectorised {vectorised:.2f} s, one by one {sequential:.2f} s, "
-          f"speed-up {sequential / vectorised:.1f}x")
+    print(
+        f"| default run estimate ({trainer.generations} generations, without evaluations) | "
+        f"{trainer.generations * (rollout + updates):.0f} |"
+    )
+    print(
+        f"\npopulation rollout: vectorised {vectorised:.2f} s, one by one {sequential:.2f} s, "
+        f"speed-up {sequential / vectorised:.1f}x"
+    )
 
 
 if __name__ == "__main__":

@@ -15,8 +15,9 @@ from .metrics import episode_metrics
 from .plotting import plot_trajectory
 
 
-def evaluate(make_policy: Callable[[RISUAVEnv], Callable], config: SystemConfig, episodes: int,
-             seed: int) -> tuple[dict, TensorDictBase, RISUAVEnv]:
+def evaluate(
+    make_policy: Callable[[RISUAVEnv], Callable], config: SystemConfig, episodes: int, seed: int
+) -> tuple[dict, TensorDictBase, RISUAVEnv]:
     """Roll ``episodes`` episodes (one batch, env seed ``seed``) of ``make_policy(env)`` in
     deterministic exploration mode; returns the metrics of `episode_metrics`, the rollout
     (episodes, T) and the env."""

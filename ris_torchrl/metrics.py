@@ -1,4 +1,5 @@
-"""Per-episode metrics of spec section 4 from a rollout of shape (episodes, T)."""
+"""Per-episode metrics (average AoI, UAV energy, uploads; docs/system-model.md) from a rollout
+of shape (episodes, T)."""
 
 from __future__ import annotations
 

@@ -4,25 +4,33 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import torch
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import torch  # noqa: E402
-
-from .envs.config import SystemConfig  # noqa: E402
+from .envs.config import SystemConfig
 
 
-def plot_trajectory(path: torch.Tensor, devices: torch.Tensor, config: SystemConfig, file: str | Path,
-                    title: str = "UAV trajectory", uploads: torch.Tensor | None = None) -> Path:
+def plot_trajectory(
+    path: torch.Tensor,
+    devices: torch.Tensor,
+    config: SystemConfig,
+    file: str | Path,
+    title: str = "UAV trajectory",
+    uploads: torch.Tensor | None = None,
+) -> Path:
     """Save the UAV path (T + 1, 2) over the devices (N, 2) and RIS positions; marks uploads (T,)."""
-    return plot_trajectories({"UAV": path}, devices, config, file, title,
-                             None if uploads is None else {"UAV": uploads})
+    return plot_trajectories({"UAV": path}, devices, config, file, title, None if uploads is None else {"UAV": uploads})
 
 
-def plot_trajectories(paths: dict[str, torch.Tensor], devices: torch.Tensor, config: SystemConfig,
-                      file: str | Path, title: str = "UAV trajectories",
-                      uploads: dict[str, torch.Tensor] | None = None, pdf: bool = False) -> Path:
+def plot_trajectories(
+    paths: dict[str, torch.Tensor],
+    devices: torch.Tensor,
+    config: SystemConfig,
+    file: str | Path,
+    title: str = "UAV trajectories",
+    uploads: dict[str, torch.Tensor] | None = None,
+    pdf: bool = False,
+) -> Path:
     """Save named UAV paths (T + 1, 2) in m over the devices (N, 2) and RIS positions, each path's
     uploads (T,) marked where given; ``pdf`` also writes the figure as PDF."""
     fig, ax = plt.subplots(figsize=(5, 5))
@@ -39,8 +47,7 @@ def plot_trajectories(paths: dict[str, torch.Tensor], devices: torch.Tensor, con
         ax.annotate(str(n), (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
     ris = torch.tensor(config.ris_positions)
     ax.scatter(ris[:, 0], ris[:, 1], marker="s", color="black", s=70, label="RIS", zorder=3)
-    ax.set(xlim=(0, config.x_max), ylim=(0, config.y_max), xlabel="x (m)", ylabel="y (m)", title=title,
-           aspect="equal")
+    ax.set(xlim=(0, config.x_max), ylim=(0, config.y_max), xlabel="x (m)", ylabel="y (m)", title=title, aspect="equal")
     ax.legend(loc="best", fontsize=8, framealpha=0.8)
     return save_figure(fig, file, pdf)
 

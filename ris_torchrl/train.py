@@ -21,8 +21,8 @@ import time
 from pathlib import Path
 
 import hydra
+import matplotlib
 import torch
-from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict
@@ -31,20 +31,16 @@ from torchrl.collectors import Collector
 from torchrl.record.loggers import get_logger
 from tqdm import tqdm
 
-from . import checkpoint
-from .agents import HEURISTICS, Agent, build_agent, make_population, update
-from .collectors import EvolutionaryCollector, actor_parameters
+from . import checkpoint, conf
+from .agents import HEURISTICS, Agent, build_agent, make_population
+from .collectors import EvolutionaryCollector, Population, actor_parameters
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate, save_trajectory
 from .plotting import plot_curves
 from .policies import RandomPolicy
-from .replay import BetaAnnealer, buffer_state_dict, load_buffer_state_dict, make_replay_buffer
+from .replay import make_replay_buffer
 
-ConfigStore.instance().store(group="env", name="system", node=SystemConfig)
-
-TRANSITION_KEYS = ["observation", ("action", "discrete"), ("action", "params"), "action_scores",
-                   ("next", "observation"), ("next", "reward"), ("next", "done"), ("next", "terminated"),
-                   ("next", "truncated"), "aoi_mean", ("next", "aoi_mean")]
+conf.register_configs()
 
 
 def learning_reward(transitions, algo: DictConfig) -> torch.Tensor:
@@ -63,37 +59,35 @@ def learning_reward(transitions, algo: DictConfig) -> torch.Tensor:
     return reward * algo.reward_scale
 
 
-def system_config(cfg: DictConfig) -> SystemConfig:
-    """The validated SystemConfig of ``cfg.env`` (a ValueError names any bad field)."""
-    return SystemConfig(**OmegaConf.to_container(cfg.env, resolve=True))
-
-
 def heuristic_policy(name: str, seed: int):
     """``env -> policy`` of a non-learning method."""
     return lambda env: RandomPolicy(env, seed=seed) if name == "random" else HEURISTICS[name](env)
 
 
 def greedy_policy(agent: Agent, actor_params, critic_params):
-    """``env -> policy``: the deterministic hybrid policy of the given actor and critic parameters
-    (the critic picks the discrete action, Eq. 30; P-DDPG's argmax of the scores ignores it)."""
-    actor, critic = copy.deepcopy(agent.actor), copy.deepcopy(agent.critic)
-    actor_params.to_module(actor.module)
-    critic_params.to_module(critic.module)
-    rest = [critic if module is agent.critic else module for module in agent.policy.module[1:]]
-    return lambda env: TensorDictSequential(actor, *rest)
+    """``env -> policy``: a copy of the agent's deterministic hybrid policy with the given actor
+    and critic parameters (the critic picks the discrete action, Eq. 30; P-DDPG's policy has no
+    critic: the argmax of the actor's scores picks it)."""
+    copies = {}
+    policy = copy.deepcopy(agent.policy, copies)  # copies: id(original) -> its copy
+    for module, params in ((agent.actor, actor_params), (agent.critic, critic_params)):
+        if id(module) in copies:
+            params.to_module(copies[id(module)].module)
+    return lambda env: policy
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     """Train (or, for a heuristic, evaluate) ``cfg.algo`` and write the run directory; returns the summary."""
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    system, algo, trainer = system_config(cfg), cfg.algo, cfg.trainer
+    system, algo, trainer = SystemConfig.from_config(cfg.env), cfg.algo, cfg.trainer
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
     torch.manual_seed(cfg.seed)
 
     if algo.kind == "heuristic":
-        summary, rollout, env = evaluate(heuristic_policy(algo.name, cfg.seed), system,
-                                         trainer.eval_episodes, trainer.eval_seed)
+        summary, rollout, env = evaluate(
+            heuristic_policy(algo.name, cfg.seed), system, trainer.eval_episodes, trainer.eval_seed
+        )
         history = [{"generation": 0, **{f"eval_{k}": v for k, v in summary.items()}}]
         return finish(run_dir, algo.name, summary, rollout, env, history)
 
@@ -104,21 +98,37 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     env = RISUAVEnv(training, batch_size=(n_envs,), device=cfg.device, seed=cfg.seed)
     frames_per_generation = n_envs * system.n_slots
     anneal_frames = int(trainer.explore_fraction * trainer.generations * frames_per_generation)
-    agent = build_agent(algo, env, anneal_frames)
-    buffer = make_replay_buffer(min(trainer.replay_capacity, trainer.generations * frames_per_generation),
-                                trainer.batch_size, prioritized=algo.prioritized, alpha=algo.alpha,
-                                beta=algo.beta, generator=torch.Generator().manual_seed(cfg.seed))
-    annealer = BetaAnnealer(buffer, trainer.generations * trainer.updates_per_generation) \
-        if algo.prioritized else None
+    buffer = make_replay_buffer(
+        min(trainer.replay_capacity, trainer.generations * frames_per_generation),
+        trainer.batch_size,
+        prioritized=algo.prioritized,
+        alpha=algo.alpha,
+        beta=algo.beta,
+        generator=torch.Generator().manual_seed(cfg.seed),
+    )
+    agent = build_agent(
+        algo, env, buffer, anneal_frames=anneal_frames, beta_steps=trainer.generations * trainer.updates_per_generation
+    )
+    learner = agent.learner
     if population:
-        collector = EvolutionaryCollector(env, agent.actor, agent.critic, make_population(algo, env),
-                                          exploration=agent.exploration,
-                                          mutation_rate=algo.mutation_rate, mutation_scale=algo.mutation_scale,
-                                          mutation_fraction=algo.mutation_fraction, seed=cfg.seed)
+        individuals = Population(
+            make_population(algo, env),
+            mutation_rate=algo.mutation_rate,
+            mutation_scale=algo.mutation_scale,
+            mutation_fraction=algo.mutation_fraction,
+            seed=cfg.seed,
+            device=env.device,
+        )
+        collector = EvolutionaryCollector(env, agent.actor, agent.critic, individuals, exploration=agent.exploration)
     else:
-        collector = Collector(env, TensorDictSequential(agent.policy, agent.exploration),
-                              frames_per_batch=frames_per_generation, total_frames=-1, reset_at_each_iter=True,
-                              auto_register_policy_transforms=False)
+        collector = Collector(
+            env,
+            TensorDictSequential(agent.policy, agent.exploration),
+            frames_per_batch=frames_per_generation,
+            total_frames=-1,
+            reset_at_each_iter=True,
+            auto_register_policy_transforms=False,
+        )
 
     # --- resume ---------------------------------------------------------------------------------
     start, history = 0, []
@@ -126,20 +136,20 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     if cfg.resume:
         state = checkpoint.load(cfg.resume)
         agent.load_state_dict(state["agent"])
-        load_buffer_state_dict(buffer, state["buffer"])
-        if annealer is not None:
-            annealer.step(state["annealer_steps"])
         if population:
             collector.load_state_dict(state["collector"])
         env.generator.set_state(state["env_generator"])
         torch.set_rng_state(state["torch_rng"])
         start, history = state["generation"], state["history"]
-        selected = {**state["selection"], "actor": TensorDict(state["best_actor"], batch_size=[]),
-                    "critic": TensorDict(state["best_critic"], batch_size=[])}
+        selected = {
+            **state["selection"],
+            "actor": TensorDict(state["best_actor"], batch_size=[]),
+            "critic": TensorDict(state["best_critic"], batch_size=[]),
+        }
 
     def best_actor():
         """Parameters of the fittest actor of the last generation (the RL actor without a population)."""
-        return collector.best if population else actor_parameters(agent.actor.module)
+        return individuals.best if population else actor_parameters(agent.actor.module)
 
     def current():
         """Actor and critic parameters of the current policy (the generation's fittest actor)."""
@@ -151,81 +161,101 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
 
     def save_checkpoint(generation: int) -> None:
         actor, critic = returned()
-        checkpoint.save_atomic({
-            "generation": generation, "history": history, "agent": agent.state_dict(),
-            "best_actor": actor.to_dict(), "best_critic": critic.to_dict(),
-            "selection": {"val_return": selected["val_return"], "generation": selected["generation"]},
-            "buffer": buffer_state_dict(buffer), "annealer_steps": annealer.steps if annealer else 0,
-            "collector": collector.state_dict() if population else {},
-            "env_generator": env.generator.get_state(), "torch_rng": torch.get_rng_state(),
-        }, run_dir / checkpoint.CHECKPOINT_NAME)
+        checkpoint.save_atomic(
+            {
+                "generation": generation,
+                "history": history,
+                "agent": agent.state_dict(),
+                "best_actor": actor.to_dict(),
+                "best_critic": critic.to_dict(),
+                "selection": {"val_return": selected["val_return"], "generation": selected["generation"]},
+                "collector": collector.state_dict() if population else {},
+                "env_generator": env.generator.get_state(),
+                "torch_rng": torch.get_rng_state(),
+            },
+            run_dir / checkpoint.CHECKPOINT_NAME,
+        )
 
     logger = make_logger(cfg, run_dir)
     interrupted = install_interrupt_flag()
-    progress = tqdm(range(start, trainer.generations), initial=start, total=trainer.generations,
-                    disable=not trainer.progress, desc=algo.name, dynamic_ncols=True)
+    progress = tqdm(
+        range(start, trainer.generations),
+        initial=start,
+        total=trainer.generations,
+        disable=not trainer.progress,
+        desc=algo.name,
+        dynamic_ncols=True,
+    )
     batches = iter(collector)
     try:
         for generation in progress:
             # --- collect one generation: every individual (or env) plays one episode ---------------
             tic = time.perf_counter()
             batch = next(batches)
-            transitions = batch.select(*TRANSITION_KEYS, strict=False).reshape(-1)
-            transitions["next", "reward"] = learning_reward(transitions, algo)
-            buffer.extend(transitions)
-            fitness = batch["next", "reward"].sum(dim=(-2, -1)) if population else \
-                batch["next", "reward"].view(n_envs, -1).sum(-1)
+            learner.store(batch, reward=learning_reward(batch, algo))
+            fitness = batch["next", "reward"].reshape(n_envs, -1).sum(-1)  # episode returns
             agent.exploration.step(frames_per_generation)
             rollout_s = time.perf_counter() - tic
 
             # --- gradient updates of the RL actor and the critic (Eqs. 34-37) ------------------------
-            tic, losses = time.perf_counter(), []
-            if len(buffer) >= trainer.learning_starts:
-                for _ in range(trainer.updates_per_generation):
-                    sample = buffer.sample()
-                    losses.append(update(agent, sample, algo.grad_clip))
-                    if annealer is not None:
-                        buffer.update_tensordict_priority(sample)
-                        annealer.step()
+            tic = time.perf_counter()
+            learning = len(buffer) >= trainer.learning_starts
+            losses = learner.learn(trainer.updates_per_generation if learning else 0)
             update_s = time.perf_counter() - tic
 
-            row = {"generation": generation + 1, "frames": (generation + 1) * frames_per_generation,
-                   "best_fitness": fitness.max().item(), "mean_fitness": fitness.mean().item(),
-                   "train_aoi": batch["next", "aoi_mean"].mean().item(),
-                   "train_energy": batch["next", "uav_energy"].mean().item(),
-                   "epsilon": agent.exploration.eps.item(), "rollout_s": rollout_s, "update_s": update_s}
-            for name in ("loss_value", "loss_actor"):
-                row[name] = sum(loss[name] for loss in losses) / len(losses) if losses else float("nan")
+            row = {
+                "generation": generation + 1,
+                "frames": (generation + 1) * frames_per_generation,
+                "best_fitness": fitness.max().item(),
+                "mean_fitness": fitness.mean().item(),
+                "train_aoi": batch["next", "aoi_mean"].mean().item(),
+                "train_energy": batch["next", "uav_energy"].mean().item(),
+                "epsilon": agent.exploration.eps.item(),
+                "rollout_s": rollout_s,
+                "update_s": update_s,
+                "loss_value": losses.get("loss_value", float("nan")),
+                "loss_actor": losses.get("loss_actor", float("nan")),
+            }
             if (generation + 1) % trainer.eval_every == 0 or generation + 1 == trainer.generations:
                 # the fittest actor on validation episodes (for selection) and on the evaluation ones
                 actor, critic = current()
-                validation, _, _ = evaluate(greedy_policy(agent, actor, critic), system, trainer.eval_episodes,
-                                            trainer.validation_seed)
-                summary, _, _ = evaluate(greedy_policy(agent, actor, critic), system, trainer.eval_episodes,
-                                         trainer.eval_seed)
+                validation, _, _ = evaluate(
+                    greedy_policy(agent, actor, critic), system, trainer.eval_episodes, trainer.validation_seed
+                )
+                summary, _, _ = evaluate(
+                    greedy_policy(agent, actor, critic), system, trainer.eval_episodes, trainer.eval_seed
+                )
                 row["val_return"] = validation["return"]
                 row.update({f"eval_{k}": summary[k] for k in ("aoi", "energy_per_slot", "upload_rate", "return")})
                 if validation["return"] > selected["val_return"]:
-                    selected = {"actor": actor, "critic": critic, "val_return": validation["return"],
-                                "generation": generation + 1}
+                    selected = {
+                        "actor": actor,
+                        "critic": critic,
+                        "val_return": validation["return"],
+                        "generation": generation + 1,
+                    }
             history.append(row)
-            for key, value in row.items():
-                logger.log_scalar(key, value, step=generation + 1)
-            progress.set_postfix(best=f"{row['best_fitness']:.0f}", aoi=f"{row['train_aoi']:.1f}",
-                                 energy=f"{row['train_energy']:.0f}")
+            logger.log_metrics(row, step=generation + 1)
+            progress.set_postfix(
+                best=f"{row['best_fitness']:.0f}", aoi=f"{row['train_aoi']:.1f}", energy=f"{row['train_energy']:.0f}"
+            )
             write_metrics(run_dir, history)
             if (generation + 1) % trainer.checkpoint_every == 0 or interrupted.is_set():
                 save_checkpoint(generation + 1)
             if interrupted.is_set():
-                print(f"\ninterrupted after generation {generation + 1}: checkpoint written to "
-                      f"{run_dir / checkpoint.CHECKPOINT_NAME}; continue with resume={run_dir}", file=sys.stderr)
+                print(
+                    f"\ninterrupted after generation {generation + 1}: checkpoint written to "
+                    f"{run_dir / checkpoint.CHECKPOINT_NAME}; continue with resume={run_dir}",
+                    file=sys.stderr,
+                )
                 raise KeyboardInterrupt
     finally:
         progress.close()
         signal.signal(signal.SIGINT, signal.default_int_handler)
     save_checkpoint(trainer.generations)
-    summary, rollout, eval_env = evaluate(greedy_policy(agent, *returned()), system, trainer.eval_episodes,
-                                          trainer.eval_seed)
+    summary, rollout, eval_env = evaluate(
+        greedy_policy(agent, *returned()), system, trainer.eval_episodes, trainer.eval_seed
+    )
     summary["selected_generation"] = selected["generation"]
     return finish(run_dir, algo.name, summary, rollout, eval_env, history)
 
@@ -253,11 +283,15 @@ def finish(run_dir: Path, name: str, summary: dict, rollout, env, history: list[
     write_metrics(run_dir, history)
     save_trajectory(rollout, env, run_dir / "trajectory.png", title=f"{name}: evaluation episode 0")
     evaluated = [row for row in history if "eval_aoi" in row]
-    plot_curves([row["generation"] for row in evaluated],
-                {"evaluation return": [row["eval_return"] for row in evaluated],
-                 "evaluation average AoI": [row["eval_aoi"] for row in evaluated],
-                 "evaluation UAV energy per slot (J)": [row["eval_energy_per_slot"] for row in evaluated]},
-                run_dir / "convergence.png")
+    plot_curves(
+        [row["generation"] for row in evaluated],
+        {
+            "evaluation return": [row["eval_return"] for row in evaluated],
+            "evaluation average AoI": [row["eval_aoi"] for row in evaluated],
+            "evaluation UAV energy per slot (J)": [row["eval_energy_per_slot"] for row in evaluated],
+        },
+        run_dir / "convergence.png",
+    )
     return summary
 
 
@@ -296,6 +330,7 @@ def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
 @hydra.main(config_path="conf", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> None:
     """The ``ris-train`` Hydra app: train (or resume) one run, print its summary."""
+    matplotlib.use("Agg")  # files only, no display
     cfg, run_dir = resolve_resume(cfg)
     if cfg.threads:
         torch.set_num_threads(cfg.threads)
@@ -317,13 +352,13 @@ def eval_main(argv: list[str] | None = None) -> None:
     parser.add_argument("path", help="a run directory or its checkpoint.pt")
     parser.add_argument("--episodes", type=int, default=None, help="evaluation episodes (default: the run's)")
     args = parser.parse_args(argv)
+    matplotlib.use("Agg")  # files only, no display
     state = checkpoint.load(args.path)
     run_dir = checkpoint.find_checkpoint(args.path).parent
     cfg = OmegaConf.load(run_dir / "config.yaml")
-    system, algo, trainer = system_config(cfg), cfg.algo, cfg.trainer
+    system, algo, trainer = SystemConfig.from_config(cfg.env), cfg.algo, cfg.trainer
     env = RISUAVEnv(system, batch_size=(1,))
-    agent = build_agent(algo, env, 1)
-    agent.load_state_dict(state["agent"])
+    agent = build_agent(algo, env, make_replay_buffer(1, 1, prioritized=False), anneal_frames=1)
     actor = TensorDict(state["best_actor"], batch_size=[])
     critic = TensorDict(state["best_critic"], batch_size=[])
     episodes = args.episodes or trainer.eval_episodes

@@ -41,9 +41,7 @@ class HybridBandit(EnvBase):
         self.action_spec = Composite(
             action=Composite(
                 discrete=Categorical(num_actions, (num_envs,)),
-                params=Bounded(
-                    self.low.expand(num_envs, -1), self.high.expand(num_envs, -1), (num_envs, num_params)
-                ),
+                params=Bounded(self.low.expand(num_envs, -1), self.high.expand(num_envs, -1), (num_envs, num_params)),
                 shape=(num_envs,),
             ),
             shape=(num_envs,),
@@ -102,9 +100,7 @@ class ToyHybridGym(gym.Env):
         if layout == "tuple":
             parameters = spaces.Tuple(boxes)
         else:
-            parameters = spaces.Box(
-                np.concatenate([b.low for b in boxes]), np.concatenate([b.high for b in boxes])
-            )
+            parameters = spaces.Box(np.concatenate([b.low for b in boxes]), np.concatenate([b.high for b in boxes]))
         self.action_space = spaces.Tuple((spaces.Discrete(3), parameters))
         self.layout = layout
         self.last_action = None
@@ -133,11 +129,7 @@ def make_specs(param_sizes, observation_size: int = 5, action_key="action"):
     low, high = -(entries + 1), 10 * (entries + 1)
     observation_spec = Composite(observation=Unbounded((observation_size,)))
     action_spec = Composite(
-        {
-            action_key: Composite(
-                discrete=Categorical(len(param_sizes)), params=Bounded(low, high, (num_params,))
-            )
-        }
+        {action_key: Composite(discrete=Categorical(len(param_sizes)), params=Bounded(low, high, (num_params,)))}
     )
     return observation_spec, action_spec
 

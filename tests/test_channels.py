@@ -16,7 +16,7 @@ def test_direct_link_mean_gain_is_path_loss():
     d = torch.full((SAMPLES,), 50.0)
     gen = torch.Generator().manual_seed(0)
     h = channels.direct_channel(d, channels.complex_normal((SAMPLES,), gen, "cpu"), CFG)
-    expected = 1e-3 * 50.0 ** -3.5
+    expected = 1e-3 * 50.0**-3.5
     assert h.abs().square().mean().item() == pytest.approx(expected, rel=0.02)
 
 
@@ -26,7 +26,7 @@ def test_uav_ris_link_is_deterministic_los_with_path_loss_per_element():
     h = channels.uav_ris_channel(uav, ris, CFG)
     d = torch.linalg.vector_norm(uav - ris).item()
     assert h.shape == (64,)
-    assert torch.allclose(h.abs().square(), torch.full((64,), 1e-3 * d ** -2.0), rtol=1e-5)
+    assert torch.allclose(h.abs().square(), torch.full((64,), 1e-3 * d**-2.0), rtol=1e-5)
 
 
 def test_ris_device_link_mean_gain_per_element():
@@ -36,7 +36,7 @@ def test_ris_device_link_mean_gain_per_element():
     nlos = channels.complex_normal((SAMPLES // 64, 1, 64), gen, "cpu")
     h = channels.ris_device_channel(ris, devices, nlos, CFG)
     d = math.dist([200, 200, 20], [100, 250, 0])
-    assert h.abs().square().mean().item() == pytest.approx(1e-3 * d ** -2.2, rel=0.02)
+    assert h.abs().square().mean().item() == pytest.approx(1e-3 * d**-2.2, rel=0.02)
 
 
 def test_steering_vector_unit_modulus_and_phase_progression():
@@ -45,8 +45,12 @@ def test_steering_vector_unit_modulus_and_phase_progression():
     assert torch.allclose(a.abs(), torch.ones(8, 8))
     along_rows = a[1:, :] / a[:-1, :]
     along_cols = a[:, 1:] / a[:, :-1]
-    assert torch.allclose(along_rows, torch.polar(torch.tensor(1.0), torch.tensor(-math.pi * 0.3)).expand(7, 8), atol=1e-5)
-    assert torch.allclose(along_cols, torch.polar(torch.tensor(1.0), torch.tensor(math.pi * 0.5)).expand(8, 7), atol=1e-5)
+    assert torch.allclose(
+        along_rows, torch.polar(torch.tensor(1.0), torch.tensor(-math.pi * 0.3)).expand(7, 8), atol=1e-5
+    )
+    assert torch.allclose(
+        along_cols, torch.polar(torch.tensor(1.0), torch.tensor(math.pi * 0.5)).expand(8, 7), atol=1e-5
+    )
     assert a[0, 0].item() == pytest.approx(1.0)
 
 
@@ -55,7 +59,7 @@ def test_cascade_equals_matrix_form():
     h_rd = channels.complex_normal((1, 16), gen, "cpu")
     h_ur = channels.complex_normal((16,), gen, "cpu")
     phi = channels.phase_shifts(torch.randint(4, (16,), generator=gen), 2)
-    matrix = (h_rd[0] @ torch.diag(phi) @ h_ur)
+    matrix = h_rd[0] @ torch.diag(phi) @ h_ur
     via_coefficients = (channels.cascade_coefficients(h_rd, h_ur) * phi).sum(-1)[0]
     assert torch.allclose(matrix, via_coefficients, atol=1e-5)
 

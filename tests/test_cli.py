@@ -40,7 +40,9 @@ CONCURRENT = 5  # subprocesses at once
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 ENV.pop("HYDRA_FULL_ERROR", None)
 TENSORBOARD = importlib.util.find_spec("tensorboard") is not None
-SMOKE_CFG = OmegaConf.load(Path(importlib.util.find_spec("ris_torchrl").origin).parent / "conf" / "trainer" / "smoke.yaml")
+SMOKE_CFG = OmegaConf.load(
+    Path(importlib.util.find_spec("ris_torchrl").origin).parent / "conf" / "trainer" / "smoke.yaml"
+)
 GENERATIONS, EVAL_EVERY = SMOKE_CFG.trainer.generations, SMOKE_CFG.trainer.eval_every
 SUMMARY_KEYS = [f"{name}{suffix}" for name in ("aoi", "energy_per_slot", "upload_rate") for suffix in ("", "_std")]
 
@@ -63,19 +65,30 @@ class Runs:
         """The function computing the job ``name``."""
         kind, _, arg = name.partition(":")
         if kind == "sweep":  # the algorithms ``arg`` (comma-separated) in one process
-            return lambda: self.run([RIS_TRAIN, "-m", f"algo={arg}", *SMOKE, f"hydra.sweep.dir={self.root}",
-                                     "hydra.sweep.subdir=${algo.name}"])
+            return lambda: self.run(
+                [
+                    RIS_TRAIN,
+                    "-m",
+                    f"algo={arg}",
+                    *SMOKE,
+                    f"hydra.sweep.dir={self.root}",
+                    "hydra.sweep.subdir=${algo.name}",
+                ]
+            )
         if kind == "eval":  # ris-eval of the finished run ``arg`` (a job name)
             return lambda: (self.get(arg), self.run([RIS_EVAL, self.root / arg]))[1]
         return {
             "reference": lambda: self.run([RIS_TRAIN, *RESUME_RUN, f"hydra.run.dir={self.root / 'reference'}"]),
             "interrupted": self.interrupted_then_resumed,
-            "bad_e_max": lambda: self.run([RIS_TRAIN, "algo=pdqn", *SMOKE, "env.e_max=-1",
-                                           f"hydra.run.dir={self.root / 'bad_e_max'}"]),
-            "unknown_algo": lambda: self.run([RIS_TRAIN, "algo=no_such_algo", *SMOKE,
-                                              f"hydra.run.dir={self.root / 'unknown_algo'}"]),
-            "tensorboard": lambda: self.run([RIS_TRAIN, "algo=pdqn", *SMOKE, "logger=tensorboard",
-                                             f"hydra.run.dir={self.root / 'tensorboard'}"]),
+            "bad_e_max": lambda: self.run(
+                [RIS_TRAIN, "algo=pdqn", *SMOKE, "env.e_max=-1", f"hydra.run.dir={self.root / 'bad_e_max'}"]
+            ),
+            "unknown_algo": lambda: self.run(
+                [RIS_TRAIN, "algo=no_such_algo", *SMOKE, f"hydra.run.dir={self.root / 'unknown_algo'}"]
+            ),
+            "tensorboard": lambda: self.run(
+                [RIS_TRAIN, "algo=pdqn", *SMOKE, "logger=tensorboard", f"hydra.run.dir={self.root / 'tensorboard'}"]
+            ),
         }[name]
 
     def submit(self, name: str):
@@ -99,8 +112,9 @@ class Runs:
 
     # --- processes -------------------------------------------------------------------------------
     def start(self, args) -> subprocess.Popen:
-        process = subprocess.Popen([str(a) for a in args], cwd=self.root, env=ENV, text=True,
-                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+        process = subprocess.Popen(
+            [str(a) for a in args], cwd=self.root, env=ENV, text=True, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        )
         self.processes.add(process)
         return process
 
@@ -133,9 +147,12 @@ class Runs:
                     process.communicate()
         interrupted = subprocess.CompletedProcess(process.args, process.returncode, out, err)
         assert (run_dir / "metrics.csv").exists(), f"exit {process.returncode} before generation 1\n{err[-3000:]}"
-        assert (run_dir / "checkpoint.pt").exists(), f"no checkpoint after SIGINT, exit {process.returncode}\n{err[-3000:]}"
-        result = dict(run_dir=run_dir, interrupted=interrupted, rows=read_metrics(run_dir),
-                      checkpoint=load_checkpoint(run_dir))
+        assert (run_dir / "checkpoint.pt").exists(), (
+            f"no checkpoint after SIGINT, exit {process.returncode}\n{err[-3000:]}"
+        )
+        result = dict(
+            run_dir=run_dir, interrupted=interrupted, rows=read_metrics(run_dir), checkpoint=load_checkpoint(run_dir)
+        )
         result["resumed"] = self.run([RIS_TRAIN, f"resume={run_dir}", "trainer.progress=false"])
         return result
 
@@ -241,7 +258,7 @@ def test_every_algo_writes_its_run_directory(runs, algo):
     assert (run_dir / "summary.json").exists(), f"{result.args}\nexit {result.returncode}\n{result.stderr[-3000:]}"
     assert f"run directory: {run_dir}\n" in result.stdout
     printed = result.stdout[: result.stdout.index(f"run directory: {run_dir}\n")]
-    printed = json.loads(printed[printed.rindex('{\n  "algo"'):])  # the summary it prints
+    printed = json.loads(printed[printed.rindex('{\n  "algo"') :])  # the summary it prints
 
     summary = json.loads((run_dir / "summary.json").read_text())
     assert_summary(summary, algo)
@@ -274,8 +291,7 @@ def test_every_algo_writes_its_run_directory(runs, algo):
         assert all(math.isfinite(f) for f in fitness)
         assert all(number(row["best_fitness"]) >= number(row["mean_fitness"]) for row in rows)
         # evaluations every trainer.eval_every generations and after the last one
-        assert [row["eval_aoi"] != "" for row in rows] == [g % EVAL_EVERY == 0 or g == GENERATIONS
-                                                            for g in generations]
+        assert [row["eval_aoi"] != "" for row in rows] == [g % EVAL_EVERY == 0 or g == GENERATIONS for g in generations]
     else:
         assert [int(row["generation"]) for row in rows] == [0]
 
@@ -285,15 +301,18 @@ def test_every_algo_writes_its_run_directory(runs, algo):
     if learner:
         state = load_checkpoint(run_dir)  # the safe unpickler
         assert state["generation"] == GENERATIONS and len(state["history"]) == GENERATIONS
-        assert {"agent", "best_actor", "buffer", "collector", "env_generator", "torch_rng"} <= set(state)
-        assert state["agent"]["loss"] and all(torch.is_tensor(v) for v in state["agent"]["loss"].values())
-        assert all(torch.isfinite(v).all() for v in state["agent"]["loss"].values() if v.is_floating_point())
+        assert {"agent", "best_actor", "collector", "env_generator", "torch_rng"} <= set(state)
+        networks = state["agent"]["learner"]["loss"]
+        assert networks and all(torch.is_tensor(v) for v in networks.values())
+        assert all(torch.isfinite(v).all() for v in networks.values() if v.is_floating_point())
+        assert state["agent"]["learner"]["buffer"]["_storage"]
         assert state["history"][-1]["best_fitness"] == pytest.approx(number(rows[-1]["best_fitness"]), rel=1e-12)
         if algo in POPULATION:
             assert cfg.algo.population >= 2
             assert state["collector"]["generation"] == GENERATIONS
-            assert state["collector"]["fitness"].shape == (cfg.algo.population + 1,)  # psi plus the RL actor
-            assert state["collector"]["fitness"].max().item() == pytest.approx(fitness[-1])
+            population = state["collector"]["population"]
+            assert population["fitness"].shape == (cfg.algo.population + 1,)  # psi plus the RL actor
+            assert population["fitness"].max().item() == pytest.approx(fitness[-1])
         else:
             assert cfg.algo.population == 0 and state["collector"] == {}
     else:
@@ -321,7 +340,7 @@ def test_resume_after_sigint_is_exact(runs):
     run_dir = result["run_dir"]
     a, b = load_checkpoint(runs.root / "reference"), load_checkpoint(run_dir)
     assert a["generation"] == b["generation"] == 4
-    loss_a, loss_b = a["agent"]["loss"], b["agent"]["loss"]
+    loss_a, loss_b = a["agent"]["learner"]["loss"], b["agent"]["learner"]["loss"]
     assert list(loss_a) == list(loss_b) and loss_a
     for key in loss_a:
         assert torch.equal(loss_a[key], loss_b[key]), key

@@ -8,12 +8,11 @@ import torch
 from tensordict import TensorDict
 
 from ris_torchrl import RISUAVEnv, SystemConfig
-from ris_torchrl.collectors import EvolutionaryCollector, actor_parameters
+from ris_torchrl.collectors import EvolutionaryCollector, Population, actor_parameters
 from ris_torchrl.modules import make_pdqn_modules
 
 PSI, T = 4, 10
 SIZES = dict(actor_hidden_sizes=(16,), critic_hidden_sizes=(16,))
-
 
 
 def make_env(seed=0, batch=PSI + 1):
@@ -25,14 +24,17 @@ def make_parts(seed=0, psi=PSI):
     torch.manual_seed(seed)
     env = make_env(seed, psi + 1)
     modules = make_pdqn_modules(env.observation_spec, env.action_spec, **SIZES)
-    nets = [make_pdqn_modules(env.observation_spec, env.action_spec, actor_init_std=0.3, **SIZES).actor.module
-            for _ in range(psi)]
+    nets = [
+        make_pdqn_modules(env.observation_spec, env.action_spec, actor_init_std=0.3, **SIZES).actor.module
+        for _ in range(psi)
+    ]
     return env, modules, nets
 
 
 def make_collector(seed=0, **kwargs):
     env, modules, nets = make_parts(seed)
-    return EvolutionaryCollector(env, modules.actor, modules.critic, nets, seed=seed, **kwargs), modules, nets
+    population = Population(nets, seed=seed)
+    return EvolutionaryCollector(env, modules.actor, modules.critic, population, **kwargs), modules, nets
 
 
 def collect(collector):
@@ -75,11 +77,12 @@ def test_rollout_shape_and_fitness():
     assert batch["action", "discrete"].shape == (PSI + 1, T)
     assert batch["next", "done"][:, -1].all() and not batch["next", "done"][:, :-1].any()
     expected = batch["next", "reward"].sum(dim=(1, 2))
-    assert collector.fitness.shape == (PSI + 1,)
-    torch.testing.assert_close(collector.fitness, expected, rtol=0, atol=0)
-    assert collector.fitness.isfinite().all()
+    fitness = collector.population.fitness
+    assert fitness.shape == (PSI + 1,) and collector.population.rated
+    torch.testing.assert_close(fitness, expected, rtol=0, atol=0)
+    assert fitness.isfinite().all()
     # rows play different actors: their returns are not all equal
-    assert collector.fitness.unique().numel() > 1
+    assert fitness.unique().numel() > 1
 
 
 @pytest.mark.parametrize("generations", [0, 1, 3])
@@ -116,7 +119,7 @@ def test_last_row_is_the_rl_actor_and_rows_are_the_individuals():
     with torch.no_grad():
         modules.critic(check)
     assert torch.equal(batch["action", "discrete"], check["action_value"].argmax(-1))
-    assert_td_equal(collector.evaluated[PSI], actor_parameters(modules.actor.module))
+    assert_td_equal(collector.population.evaluated[PSI], actor_parameters(modules.actor.module))
 
 
 def test_vmapped_rollout_equals_the_actors_one_by_one():
@@ -158,17 +161,21 @@ def test_exploration_is_applied_after_the_greedy_choice():
 def test_best_is_the_max_fitness_row():
     collector, modules, nets = make_collector(generations=1)
     (batch,) = collect(collector)
+    population = collector.population
     row = int(batch["next", "reward"].sum(dim=(1, 2)).argmax())
-    assert_td_equal(collector.best, collector.evaluated[row])
+    assert_td_equal(population.best, population.evaluated[row])
     # force the winner: an individual, then the RL actor
-    collector.fitness = torch.tensor([-3.0, -1.0, -7.0, -2.0, -5.0])
-    assert_td_equal(collector.best, actor_parameters(nets[1]))
-    collector.fitness = torch.tensor([-3.0, -1.0, -7.0, -2.0, 4.0])
-    assert_td_equal(collector.best, actor_parameters(modules.actor.module))
-    # a copy: changing it leaves the collector alone
-    best = collector.best
+    population.rate(torch.tensor([-3.0, -1.0, -7.0, -2.0, -5.0]))
+    assert_td_equal(population.best, actor_parameters(nets[1]))
+    population.rate(torch.tensor([-3.0, -1.0, -7.0, -2.0, 4.0]))
+    assert_td_equal(population.best, actor_parameters(modules.actor.module))
+    # a copy: changing it leaves the population alone
+    best = population.best
     best.apply_(lambda t: t.add_(1.0))
-    assert_td_equal(collector.evaluated[PSI], actor_parameters(modules.actor.module))
+    assert_td_equal(population.evaluated[PSI], actor_parameters(modules.actor.module))
+    # still the last candidates' best after the population evolved
+    population.evolve(actor_parameters(modules.actor.module))
+    assert_td_equal(population.best, actor_parameters(modules.actor.module))
 
 
 def test_state_dict_round_trip_continues_identically():
@@ -183,21 +190,23 @@ def test_state_dict_round_trip_continues_identically():
     torch.save(collector.state_dict(), stream)
     stream.seek(0)
     state = torch.load(stream, weights_only=True)
+    collector_env_state = collector.env.generator.get_state()
     actor, critic = copy.deepcopy(modules.actor), copy.deepcopy(modules.critic)
     expected = [next(batches), next(batches)]
 
     # a fresh collector with another env seed, other individuals and another GA seed
     env, _, other_nets = make_parts(seed=1)
-    fresh = EvolutionaryCollector(env, actor, critic, other_nets, generations=-1, seed=123)
+    fresh = EvolutionaryCollector(env, actor, critic, Population(other_nets, seed=123), generations=-1)
     fresh.load_state_dict(state)
+    env.generator.set_state(collector_env_state)  # the env's generator is checkpointed with the env
     assert fresh.generation == 1
     resumed = iter(fresh)
     for want in expected:
         assert_td_equal(next(resumed), want)
     assert fresh.generation == collector.generation == 3
-    assert_td_equal(fresh.population, collector.population)
-    assert_td_equal(fresh.evaluated, collector.evaluated)
-    assert torch.equal(fresh.fitness, collector.fitness)
+    assert_td_equal(fresh.population.params, collector.population.params)
+    assert_td_equal(fresh.population.evaluated, collector.population.evaluated)
+    assert torch.equal(fresh.population.fitness, collector.population.fitness)
 
 
 def test_state_dict_contents():
@@ -205,9 +214,10 @@ def test_state_dict_contents():
     collect(collector)
     state = collector.state_dict()
     assert state["generation"] == 1
-    assert torch.equal(state["fitness"], collector.fitness)
-    assert_td_equal(TensorDict(state["population"], batch_size=[PSI]), collector.population)
-    assert torch.equal(state["env_generator"], collector.env.generator.get_state())
+    population = state["population"]
+    assert torch.equal(population["fitness"], collector.population.fitness) and population["rated"]
+    assert_td_equal(TensorDict(population["params"], batch_size=[PSI]), collector.population.params)
+    assert torch.equal(population["generator"], collector.population.generator.get_state())
 
 
 def test_seed_makes_runs_reproducible():
@@ -215,23 +225,37 @@ def test_seed_makes_runs_reproducible():
     b, _, _ = make_collector(generations=2)
     for x, y in zip(a, b):
         assert_td_equal(x, y)
-    assert_td_equal(a.population, b.population)
+    assert_td_equal(a.population.params, b.population.params)
 
 
 def test_invalid_arguments_raise():
     env, modules, nets = make_parts()
     with pytest.raises(ValueError, match="population"):
-        EvolutionaryCollector(make_env(0, 2), modules.actor, modules.critic, nets[:1])
+        Population(nets[:1])
     with pytest.raises(ValueError, match="population"):
-        EvolutionaryCollector(make_env(0, 1), modules.actor, modules.critic, [])
+        Population([])
     for batch in (PSI, PSI + 2):
         with pytest.raises(ValueError, match="batch_size"):
-            EvolutionaryCollector(make_env(0, batch), modules.actor, modules.critic, nets)
+            EvolutionaryCollector(make_env(0, batch), modules.actor, modules.critic, Population(nets))
     with pytest.raises(ValueError, match="batch_size"):
-        EvolutionaryCollector(RISUAVEnv(SystemConfig(n_slots=T, n_devices=3), batch_size=(1, PSI + 1)),
-                              modules.actor, modules.critic, nets)
-    for rate in (-0.1, 1.5, float("nan")):
-        with pytest.raises(ValueError, match="mutation_rate"):
-            EvolutionaryCollector(env, modules.actor, modules.critic, nets, mutation_rate=rate)
-    for rate in (0.0, 1.0):  # the bounds are allowed
-        EvolutionaryCollector(env, modules.actor, modules.critic, nets, mutation_rate=rate)
+        EvolutionaryCollector(
+            RISUAVEnv(SystemConfig(n_slots=T, n_devices=3), batch_size=(1, PSI + 1)),
+            modules.actor,
+            modules.critic,
+            Population(nets),
+        )
+    for name, bad, good in [
+        ("mutation_rate", (-0.1, 1.5, float("nan")), (0.0, 1.0)),
+        ("mutation_fraction", (-0.1, 1.5, float("nan")), (0.0, 1.0)),
+        ("mutation_scale", (-0.1, float("nan")), (0.0, 3.0)),
+    ]:
+        for value in bad:
+            with pytest.raises(ValueError, match=name):
+                Population(nets, **{name: value})
+        for value in good:  # the bounds are allowed
+            Population(nets, **{name: value})
+    population = Population(nets)
+    with pytest.raises(RuntimeError, match="rate"):  # no fitness yet
+        population.evolve(actor_parameters(modules.actor.module))
+    with pytest.raises(ValueError, match="shape"):
+        population.rate(torch.zeros(PSI))

@@ -39,9 +39,21 @@ def load(name: str) -> dict:
 def test_mkdocs_build_strict(tmp_path):
     pytest.importorskip("mkdocs", reason="mkdocs is not installed (pip install -e '.[docs]')")
     result = subprocess.run(
-        [sys.executable, "-m", "mkdocs", "build", "--strict", "--config-file", str(ROOT / "mkdocs.yml"),
-         "--site-dir", str(tmp_path / "site")],
-        cwd=ROOT, capture_output=True, text=True, env={**os.environ, "NO_MKDOCS_2_WARNING": "1"},
+        [
+            sys.executable,
+            "-m",
+            "mkdocs",
+            "build",
+            "--strict",
+            "--config-file",
+            str(ROOT / "mkdocs.yml"),
+            "--site-dir",
+            str(tmp_path / "site"),
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        env={**os.environ, "NO_MKDOCS_2_WARNING": "1"},
     )
     assert result.returncode == 0, result.stdout + result.stderr
     assert (tmp_path / "site" / "api" / "collectors" / "index.html").is_file()
@@ -88,8 +100,9 @@ def test_custom_scenario_page_code_runs():
 
 
 def test_compose_pipeline():
-    result = load("compose_pipeline.py")["main"](2, population=2, n_slots=8, hidden=32, updates_per_generation=4,
-                                                 batch_size=8, eval_episodes=2)
+    result = load("compose_pipeline.py")["main"](
+        2, psi=2, n_slots=8, hidden=32, updates_per_generation=4, batch_size=8, eval_episodes=2
+    )
     assert [row["generation"] for row in result["history"]] == [1, 2]
     assert result["elites_kept"]
     assert math.isfinite(result["summary"]["return"])

@@ -1,4 +1,4 @@
-"""RISUAVEnv: specs, seeding, partial resets and the slot rules of spec section 4 on hand-built cases."""
+"""RISUAVEnv: specs, seeding, partial resets and the slot rules of docs/system-model.md on hand-built cases."""
 
 import pytest
 import torch
@@ -12,8 +12,16 @@ DEVICES = [[10.0, 0.0], [300.0, 300.0]]
 
 def small_config(**changes):
     """Two devices, absolute moves, whole-window upload energy (each switch is tested on its own)."""
-    base = dict(n_devices=2, device_positions=DEVICES, n_slots=5, e_max=1e-6, z_min=1e5, omega=10.0,
-                move_frame="absolute", energy_accounting="corrected")
+    base = dict(
+        n_devices=2,
+        device_positions=DEVICES,
+        n_slots=5,
+        e_max=1e-6,
+        z_min=1e5,
+        omega=10.0,
+        move_frame="absolute",
+        energy_accounting="corrected",
+    )
     return SystemConfig(**{**base, **changes})
 
 
@@ -26,7 +34,7 @@ def hand_env(gain, **changes):
 
 def act(env, state, device, a_x=0.0, a_y=0.0, delta=0.0):
     params = torch.zeros(3 * env.config.n_devices)
-    params[3 * device: 3 * device + 3] = torch.tensor([a_x, a_y, delta])
+    params[3 * device : 3 * device + 3] = torch.tensor([a_x, a_y, delta])
     state["action", "discrete"] = torch.tensor(device)
     state["action", "params"] = params
     return env.step(state)["next"]
@@ -132,7 +140,9 @@ def test_packet_accounting_without_a_link_and_without_a_threshold_stays_finite()
 def test_toward_frame_moves_relative_to_the_scheduled_device():
     env = hand_env([WEAK, WEAK], move_frame="toward")  # UAV at (0, 0); devices (10, 0), (300, 300)
     low, high = env.action_spec["action", "params"].space.low, env.action_spec["action", "params"].space.high
-    assert torch.equal(low[:3], torch.tensor([-40.0, -40.0, 0.0])) and torch.equal(high[:3], torch.tensor([40.0, 40.0, 1.0]))
+    assert torch.equal(low[:3], torch.tensor([-40.0, -40.0, 0.0])) and torch.equal(
+        high[:3], torch.tensor([40.0, 40.0, 1.0])
+    )
     assert torch.equal(act(env, env.reset(), device=0)["uav_position"], torch.tensor([10.0, 0.0]))
     assert torch.equal(act(env, env.reset(), device=1)["uav_position"], torch.tensor([20.0, 20.0]))
     # toward (20, 20) plus (-30, -5) is (-10, 15): a move to (-10, 15), clipped to the area at (0, 15)
@@ -147,8 +157,7 @@ def test_toward_frame_moves_relative_to_the_scheduled_device():
 def test_paper_accounting_checks_pre_harvest_buffer_and_never_spends():
     gain = [STRONG * 200, WEAK]  # harvests 0.5 * 0.7 * 2e-5 = 7e-6 J in 0.5 s: fills the buffer
     corrected = act(*(lambda e: (e, e.reset()))(hand_env(gain, e_init=0.2)), device=0, delta=0.5)
-    paper = act(*(lambda e: (e, e.reset()))(hand_env(gain, e_init=0.2, energy_accounting="paper")),
-                device=0, delta=0.5)
+    paper = act(*(lambda e: (e, e.reset()))(hand_env(gain, e_init=0.2, energy_accounting="paper")), device=0, delta=0.5)
     assert corrected["uploaded"].item() and not paper["uploaded"].item()
     assert corrected["energy"][0].item() == pytest.approx(1e-6 - 5e-7, rel=1e-5)
     assert paper["energy"][0].item() == pytest.approx(1e-6, rel=1e-6)
@@ -245,8 +254,9 @@ def test_observation_is_normalised_state_and_device_offsets():
     out = env.rollout(7)["next"][:, -1]
     cfg = env.config
     offsets = (env.device_positions - out["uav_position"][:, None, :]).flatten(-2) / 400.0
-    expected = torch.cat([out["uav_position"] / 400.0, out["aoi"] / cfg.n_slots, out["energy"] / cfg.e_max,
-                          offsets], -1)
+    expected = torch.cat(
+        [out["uav_position"] / 400.0, out["aoi"] / cfg.n_slots, out["energy"] / cfg.e_max, offsets], -1
+    )
     assert torch.allclose(out["observation"], expected)
     paper = RISUAVEnv(SystemConfig(observe_offsets=False), batch_size=(2,), seed=0)
     last = paper.rollout(7)["next"][:, -1]
@@ -269,10 +279,12 @@ def test_reduced_draw_of_unscheduled_devices_has_the_full_channel_distribution()
     uav = torch.tensor([205.0, 195.0, cfg.h_u])
     ris = torch.tensor(cfg.ris_positions[0])
     device = torch.tensor([[240.0, 170.0, 0.0]])
-    h_direct = channels.direct_channel(channels.distance(uav, device[0]).expand(batch),
-                                       channels.complex_normal((batch,), gen, "cpu"), cfg)
-    h_rd = channels.ris_device_channel(ris, device.expand(batch, 1, 3),
-                                       channels.complex_normal((batch, 1, 64), gen, "cpu"), cfg)[:, 0]
+    h_direct = channels.direct_channel(
+        channels.distance(uav, device[0]).expand(batch), channels.complex_normal((batch,), gen, "cpu"), cfg
+    )
+    h_rd = channels.ris_device_channel(
+        ris, device.expand(batch, 1, 3), channels.complex_normal((batch, 1, 64), gen, "cpu"), cfg
+    )[:, 0]
     phi = channels.phase_shifts(torch.full((64,), 1), cfg.bits)
     full = (h_direct + (h_rd * channels.uav_ris_channel(uav, ris, cfg) * phi).sum(-1)).abs().square()
     assert gain.mean().item() == pytest.approx(full.mean().item(), rel=0.03)

@@ -17,9 +17,17 @@ import ris_torchrl.train  # noqa: F401  (registers the env config node)
 from ris_torchrl.report import report
 
 RIS_TRAIN = Path(sys.executable).parent / "ris-train"
-EXPERIMENTS = {"compare": "bars.png", "learning": "bars.png", "lr": "convergence.png", "convergence": "convergence.png",
-               "zmin": "sweep.png", "emax": "sweep.png", "trajectory": "trajectory.png",
-               "phases": "bars.png", "pareto": "pareto.png"}
+EXPERIMENTS = {
+    "compare": "bars.png",
+    "learning": "bars.png",
+    "lr": "convergence.png",
+    "convergence": "convergence.png",
+    "zmin": "sweep.png",
+    "emax": "sweep.png",
+    "trajectory": "trajectory.png",
+    "phases": "bars.png",
+    "pareto": "pareto.png",
+}
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
@@ -35,8 +43,7 @@ def test_full_experiments_sweep_seeds_and_methods():
     assert "JoblibLauncher" in hydra["launcher"]["_target_"] and hydra["launcher"]["n_jobs"] == 2
     params = hydra["sweeper"]["params"]
     assert params["seed"] == "range(5)"
-    assert set(params["algo"].split(",")) == {"ipdqn", "gapdqn", "pdqn", "mpdqn", "pddpg", "random",
-                                              "fixed", "greedy"}
+    assert set(params["algo"].split(",")) == {"ipdqn", "gapdqn", "pdqn", "mpdqn", "pddpg", "random", "fixed", "greedy"}
     assert len(compose("+experiment=zmin")["hydra"]["sweeper"]["params"]["env.z_min"].split(",")) >= 5
     assert "ipdqn_no_eh" in compose("+experiment=emax")["hydra"]["sweeper"]["params"]["algo"]
 
@@ -53,8 +60,13 @@ def test_smoke_experiment_end_to_end(name, tmp_path):
     to spare the workers' imports (launcher=serial)."""
     sweep = tmp_path / name
     launcher = [] if name == "compare" else ["launcher=serial"]
-    result = subprocess.run([RIS_TRAIN, "-m", f"+experiment=smoke/{name}", f"hydra.sweep.dir={sweep}", *launcher],
-                            capture_output=True, text=True, env=ENV, timeout=600)
+    result = subprocess.run(
+        [RIS_TRAIN, "-m", f"+experiment=smoke/{name}", f"hydra.sweep.dir={sweep}", *launcher],
+        capture_output=True,
+        text=True,
+        env=ENV,
+        timeout=600,
+    )
     assert result.returncode == 0, result.stderr[-3000:]
     rows = report([sweep], tmp_path / "report")
     markdown = (tmp_path / "report" / "results.md").read_text()

@@ -1,5 +1,5 @@
 """Genetic operators of Algorithm 1 (``ris_torchrl.collectors.ga``) and the GA step of the
-evolutionary collector (the RL actor replaces the weakest individual)."""
+GA population (the RL actor replaces the weakest individual)."""
 
 import math
 
@@ -8,11 +8,18 @@ import torch
 from tensordict import TensorDict
 
 from ris_torchrl import RISUAVEnv, SystemConfig
-from ris_torchrl.collectors import (EvolutionaryCollector, actor_parameters, crossover, elites, mutate,
-                                    next_generation, tournament)
-from ris_torchrl.collectors import evolutionary
+from ris_torchrl.collectors import (
+    EvolutionaryCollector,
+    Population,
+    actor_parameters,
+    crossover,
+    elites,
+    ga,
+    mutate,
+    next_generation,
+    tournament,
+)
 from ris_torchrl.modules import make_pdqn_modules
-
 
 
 def gen(seed=0):
@@ -24,10 +31,13 @@ def population(size, seed=0, rows=(32, 16, 8)):
     drawn from N(0, 1) so that no entry is 0 and no two individuals share a row."""
     g = gen(seed)
     a, b, c = rows
-    return TensorDict({
-        "layer0": {"weight": torch.randn(size, a, b, generator=g), "bias": torch.randn(size, a, generator=g)},
-        "layer1": {"weight": torch.randn(size, c, a, generator=g), "bias": torch.randn(size, c, generator=g)},
-    }, batch_size=(size,))
+    return TensorDict(
+        {
+            "layer0": {"weight": torch.randn(size, a, b, generator=g), "bias": torch.randn(size, a, generator=g)},
+            "layer1": {"weight": torch.randn(size, c, a, generator=g), "bias": torch.randn(size, c, generator=g)},
+        },
+        batch_size=(size,),
+    )
 
 
 def leaves(td):
@@ -216,7 +226,7 @@ def test_mutation_is_deterministic_and_leaves_the_input_alone():
     assert_td_equal(pop, population(50))
 
 
-# --- the RL actor replaces the weakest (EvolutionaryCollector.evolve) ---------------------------------
+# --- the RL actor replaces the weakest (Population.evolve) ----------------------------------------
 PSI = 4
 
 
@@ -226,12 +236,13 @@ def make_collector(seed=0, **kwargs):
     sizes = dict(actor_hidden_sizes=(16,), critic_hidden_sizes=(16,))
     modules = make_pdqn_modules(env.observation_spec, env.action_spec, **sizes)
     nets = [make_pdqn_modules(env.observation_spec, env.action_spec, **sizes).actor.module for _ in range(PSI)]
-    return EvolutionaryCollector(env, modules.actor, modules.critic, nets, seed=seed, **kwargs), modules
+    population = Population(nets, seed=seed, **kwargs)
+    return EvolutionaryCollector(env, modules.actor, modules.critic, population, generations=2), modules
 
 
 @pytest.fixture
 def recorder(monkeypatch):
-    """Replaces the collector's ``next_generation`` by one that records its inputs and returns the
+    """Replaces the population's ``next_generation`` by one that records its inputs and returns the
     population unchanged."""
     calls = []
 
@@ -239,49 +250,51 @@ def recorder(monkeypatch):
         calls.append(dict(population=population.clone(), fitness=fitness.clone(), kwargs=kwargs))
         return population.clone()
 
-    monkeypatch.setattr(evolutionary, "next_generation", record)
+    monkeypatch.setattr(ga, "next_generation", record)
     return calls
 
 
 def test_rl_actor_replaces_exactly_the_weakest(recorder):
     collector, modules = make_collector(mutation_rate=0.7, mutation_scale=0.2, mutation_fraction=0.3)
-    before = collector.population.clone()
+    population = collector.population
+    before = population.params.clone()
     rl = actor_parameters(modules.actor.module)
-    collector.fitness = torch.tensor([-5.0, -9.0, -1.0, -3.0, -2.0])  # weakest: 1; RL actor: -2
-    collector.evolve()
+    population.rate(torch.tensor([-5.0, -9.0, -1.0, -3.0, -2.0]))  # weakest: 1; RL actor: -2
+    population.evolve(rl)
     (call,) = recorder
     for i in range(PSI):
         assert_td_equal(call["population"][i], rl if i == 1 else before[i])
     assert torch.equal(call["fitness"], torch.tensor([-5.0, -2.0, -1.0, -3.0]))
     assert call["kwargs"] == dict(mutation_rate=0.7, mutation_scale=0.2, mutation_fraction=0.3)
-    assert collector.fitness.isnan().all()  # the rollout's fitness is used once
+    assert not population.rated  # the rollout's fitness is used once
 
 
 def test_rl_actor_replaces_the_weakest_after_its_updates(recorder):
     """In the loop: the RL actor as trained between two generations enters the population."""
-    collector, modules = make_collector(generations=2)
+    collector, modules = make_collector()
     batches = iter(collector)
     next(batches)
     assert not recorder  # no GA step before the first rollout
-    first_population = collector.population.clone()
+    first_population = collector.population.params.clone()
     with torch.no_grad():  # a "gradient update" of the RL actor
         for p in modules.actor.module.parameters():
             p.add_(0.5)
     trained = actor_parameters(modules.actor.module)
-    collector.fitness = torch.tensor([-1.0, -2.0, -8.0, -4.0, -3.0])  # weakest: 2
+    collector.population.rate(torch.tensor([-1.0, -2.0, -8.0, -4.0, -3.0]))  # weakest: 2
     next(batches)
     (call,) = recorder
     for i in range(PSI):
         assert_td_equal(call["population"][i], trained if i == 2 else first_population[i])
     assert torch.equal(call["fitness"], torch.tensor([-1.0, -2.0, -3.0, -4.0]))
-    assert_td_equal(collector.evaluated[PSI], trained)  # and it plays the next rollout itself
+    assert_td_equal(collector.population.evaluated[PSI], trained)  # and it plays the next rollout itself
 
 
 def test_fittest_rl_actor_becomes_the_first_elite():
     collector, modules = make_collector()
-    before = collector.population.clone()
-    collector.fitness = torch.tensor([-5.0, -9.0, -1.0, -3.0, 0.0])  # RL actor fittest, replaces 1
-    collector.evolve()
-    assert collector.population.batch_size == torch.Size([PSI])
-    assert_td_equal(collector.population[0], actor_parameters(modules.actor.module))
-    assert_td_equal(collector.population[1], before[2])  # then the fittest individual
+    population = collector.population
+    before = population.params.clone()
+    population.rate(torch.tensor([-5.0, -9.0, -1.0, -3.0, 0.0]))  # RL actor fittest, replaces 1
+    population.evolve(actor_parameters(modules.actor.module))
+    assert population.params.batch_size == torch.Size([PSI])
+    assert_td_equal(population.params[0], actor_parameters(modules.actor.module))
+    assert_td_equal(population.params[1], before[2])  # then the fittest individual

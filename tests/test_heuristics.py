@@ -7,8 +7,9 @@ from ris_torchrl import RISUAVEnv, SystemConfig
 from ris_torchrl.policies import FixedPolicy, GreedyPolicy, RandomPolicy, TowardDeviceRule
 
 
-@pytest.mark.parametrize("make_policy", [GreedyPolicy, FixedPolicy, lambda env: RandomPolicy(env, seed=3)],
-                         ids=["greedy", "fixed", "random"])
+@pytest.mark.parametrize(
+    "make_policy", [GreedyPolicy, FixedPolicy, lambda env: RandomPolicy(env, seed=3)], ids=["greedy", "fixed", "random"]
+)
 def test_same_flight_in_both_move_frames(make_policy):
     def fly(frame):
         env = RISUAVEnv(SystemConfig(move_frame=frame, n_slots=30), batch_size=(4,), seed=7)

@@ -59,8 +59,12 @@ def test_actions_reach_gymnasium_in_its_layout(layout):
 def test_rollout_with_the_pdqn_policy_terminates():
     env = make_env("tuple")
     modules = make_pdqn_modules(
-        env.observation_spec, env.action_spec, param_sizes=env.param_sizes, multipass=True,
-        actor_hidden_sizes=(8,), critic_hidden_sizes=(8,),
+        env.observation_spec,
+        env.action_spec,
+        param_sizes=env.param_sizes,
+        multipass=True,
+        actor_hidden_sizes=(8,),
+        critic_hidden_sizes=(8,),
     )
     rollout = env.rollout(20, modules.policy)
     assert rollout.shape == (5,) and rollout["next", "terminated"][-1].item()
@@ -75,22 +79,35 @@ def test_seeding_is_reproducible():
 
 
 class _Spaces(gym.Env):
-    def __init__(self, action_space, observation_space=spaces.Box(-1, 1, (2,))):
-        self.action_space, self.observation_space = action_space, observation_space
+    def __init__(self, action_space, observation_space=None):
+        self.action_space = action_space
+        self.observation_space = spaces.Box(-1, 1, (2,)) if observation_space is None else observation_space
 
 
 @pytest.mark.parametrize(
     "action_space, observation_space, match",
     [
         (spaces.Box(-1, 1, (2,)), spaces.Box(-1, 1, (2,)), "supported: Tuple"),
-        (spaces.Tuple((spaces.Discrete(2), spaces.Tuple((spaces.Box(-1, 1, (1,)),)))),
-         spaces.Box(-1, 1, (2,)), "one Box per discrete action"),
-        (spaces.Tuple((spaces.Discrete(2), spaces.Box(-np.inf, np.inf, (2,)))),
-         spaces.Box(-1, 1, (2,)), "finite bounds"),
-        (spaces.Tuple((spaces.Discrete(2), spaces.Box(-1, 1, (3,)))),
-         spaces.Box(-1, 1, (2,)), "param_sizes must be given"),
-        (spaces.Tuple((spaces.Discrete(2), spaces.Box(-1, 1, (2,)))),
-         spaces.Dict({"a": spaces.Box(-1, 1, (2,))}), "supported: Box, Discrete"),
+        (
+            spaces.Tuple((spaces.Discrete(2), spaces.Tuple((spaces.Box(-1, 1, (1,)),)))),
+            spaces.Box(-1, 1, (2,)),
+            "one Box per discrete action",
+        ),
+        (
+            spaces.Tuple((spaces.Discrete(2), spaces.Box(-np.inf, np.inf, (2,)))),
+            spaces.Box(-1, 1, (2,)),
+            "finite bounds",
+        ),
+        (
+            spaces.Tuple((spaces.Discrete(2), spaces.Box(-1, 1, (3,)))),
+            spaces.Box(-1, 1, (2,)),
+            "param_sizes must be given",
+        ),
+        (
+            spaces.Tuple((spaces.Discrete(2), spaces.Box(-1, 1, (2,)))),
+            spaces.Dict({"a": spaces.Box(-1, 1, (2,))}),
+            "supported: Box, Discrete",
+        ),
     ],
 )
 def test_unsupported_spaces_raise(action_space, observation_space, match):

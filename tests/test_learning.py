@@ -5,16 +5,15 @@ import torch
 from tensordict import TensorDict
 from tensordict.nn import TensorDictSequential
 from torchrl.collectors import Collector
-from torchrl.envs.utils import check_env_specs, ExplorationType, set_exploration_type
-from torchrl.objectives import SoftUpdate
+from torchrl.envs.utils import ExplorationType, check_env_specs, set_exploration_type
 
 from hybrid_tasks import HybridBandit
+from ris_torchrl.learner import Learner
 from ris_torchrl.modules import HybridEGreedyModule, make_pddpg_modules, make_pdqn_modules
 from ris_torchrl.objectives import PDDPGLoss, PDQNLoss
-from ris_torchrl.replay import BetaAnnealer, make_replay_buffer
+from ris_torchrl.replay import make_replay_buffer
 
 FRAMES, NUM_ENVS, UPDATES_PER_BATCH = 2560, 64, 8
-
 
 
 def train(agent: str, seed: int = 0):
@@ -28,20 +27,17 @@ def train(agent: str, seed: int = 0):
         loss = PDDPGLoss(modules.actor, modules.critic, inverting_gradients=True)
         scores_key = "action_scores"
     else:
-        modules = make_pdqn_modules(
-            env.observation_spec, env.action_spec, multipass=agent == "mpdqn", **sizes
-        )
+        modules = make_pdqn_modules(env.observation_spec, env.action_spec, multipass=agent == "mpdqn", **sizes)
         loss = PDQNLoss(modules.actor, modules.critic)
         scores_key = None
     loss.make_value_estimator(gamma=0.9)
-    updater = SoftUpdate(loss, tau=0.1)
     exploration = HybridEGreedyModule(
         env.action_spec, 1.0, 0.1, FRAMES // 2, param_noise_std=0.1, scores_key=scores_key
     )
-    actor_optimizer = torch.optim.Adam(loss.actor_network_params.values(True, True), lr=1e-3)
-    critic_optimizer = torch.optim.Adam(loss.critic_network_params.values(True, True), lr=1e-3)
     buffer = make_replay_buffer(10_000, 128, generator=torch.Generator().manual_seed(seed))
-    beta = BetaAnnealer(buffer, total_steps=FRAMES // NUM_ENVS * UPDATES_PER_BATCH)
+    learner = Learner.adam(
+        loss, buffer, critic_lr=1e-3, actor_lr=1e-3, tau=0.1, beta_steps=FRAMES // NUM_ENVS * UPDATES_PER_BATCH
+    )
     collector = Collector(
         env,
         TensorDictSequential(modules.policy, exploration),
@@ -50,19 +46,9 @@ def train(agent: str, seed: int = 0):
         auto_register_policy_transforms=False,
     )
     for data in collector:
-        buffer.extend(data.reshape(-1))
+        learner.store(data)
         exploration.step(data.numel())
-        for _ in range(UPDATES_PER_BATCH):
-            batch = buffer.sample()
-            losses = loss(batch)
-            actor_optimizer.zero_grad()
-            critic_optimizer.zero_grad()
-            (losses["loss_actor"] + losses["loss_value"]).backward()
-            actor_optimizer.step()
-            critic_optimizer.step()
-            updater.step()
-            buffer.update_tensordict_priority(batch)
-            beta.step()
+        learner.learn(UPDATES_PER_BATCH)
     collector.shutdown()
     return env, modules.policy
 

@@ -9,11 +9,25 @@ from hydra import compose, initialize_config_module
 import ris_torchrl.train as ris_train
 
 # 4 devices in 160 m x 160 m, 48 slots, exact phases (fast); a small network and population
-SCENARIO = ["env.n_devices=4", "env.x_max=160", "env.y_max=160", "env.ris_positions=[[80,80,20]]",
-            "env.n_slots=48", "env.phase=optimal"]
-TRAINER = ["trainer.generations=16", "trainer.updates_per_generation=60", "trainer.batch_size=64",
-           "trainer.learning_starts=256", "trainer.eval_every=4", "trainer.eval_episodes=16",
-           "trainer.checkpoint_every=100", "trainer.progress=false", "algo.hidden_sizes=[64,64]"]
+SCENARIO = [
+    "env.n_devices=4",
+    "env.x_max=160",
+    "env.y_max=160",
+    "env.ris_positions=[[80,80,20]]",
+    "env.n_slots=48",
+    "env.phase=optimal",
+]
+TRAINER = [
+    "trainer.generations=16",
+    "trainer.updates_per_generation=60",
+    "trainer.batch_size=64",
+    "trainer.learning_starts=256",
+    "trainer.eval_every=4",
+    "trainer.eval_episodes=16",
+    "trainer.checkpoint_every=100",
+    "trainer.progress=false",
+    "algo.hidden_sizes=[64,64]",
+]
 POPULATION = {"ipdqn": ["algo.population=4"], "dqn": []}
 
 
@@ -36,9 +50,13 @@ def test_shaped_reward_is_the_aoi_decrease_over_one_minus_gamma():
     from tensordict import TensorDict
 
     # mean AoI 10 -> 11 (no upload) and 10 -> 7 (an upload), env rewards -11 - 5 and -7 - 5 (energy 5)
-    transitions = TensorDict({"aoi_mean": torch.tensor([10.0, 10.0]),
-                              "next": {"aoi_mean": torch.tensor([11.0, 7.0]),
-                                       "reward": torch.tensor([[-16.0], [-12.0]])}}, batch_size=[2])
+    transitions = TensorDict(
+        {
+            "aoi_mean": torch.tensor([10.0, 10.0]),
+            "next": {"aoi_mean": torch.tensor([11.0, 7.0]), "reward": torch.tensor([[-16.0], [-12.0]])},
+        },
+        batch_size=[2],
+    )
     algo = OmegaConf.create({"aoi_shaping": True, "gamma": 0.9, "reward_scale": 0.5})
     shaped = ris_train.learning_reward(transitions, algo)
     # (A[t] - A[t+1]) / (1 - gamma) - 5, times the scale

@@ -20,9 +20,7 @@ def make_loss(agent, **loss_kwargs):
         modules = make_pddpg_modules(*SPECS, param_sizes=PARAM_SIZES, **SMALL)
         loss = PDDPGLoss(modules.actor, modules.critic, **loss_kwargs)
     else:
-        modules = make_pdqn_modules(
-            *SPECS, multipass=agent == "mpdqn", param_sizes=PARAM_SIZES, **SMALL
-        )
+        modules = make_pdqn_modules(*SPECS, multipass=agent == "mpdqn", param_sizes=PARAM_SIZES, **SMALL)
         loss = PDQNLoss(modules.actor, modules.critic, **loss_kwargs)
     loss.make_value_estimator(gamma=0.9)
     SoftUpdate(loss, tau=0.5)  # an updater owns the targets (TorchRL warns otherwise)
@@ -258,9 +256,7 @@ def test_gamma_from_the_value_estimator():
 
 def test_bad_networks_raise():
     modules = make_pdqn_modules(*SPECS, param_sizes=PARAM_SIZES, **SMALL)
-    other = make_pdqn_modules(
-        SPECS[0], SPECS[1]["action"], param_sizes=PARAM_SIZES, action_key="act", **SMALL
-    )
+    other = make_pdqn_modules(SPECS[0], SPECS[1]["action"], param_sizes=PARAM_SIZES, action_key="act", **SMALL)
     with pytest.raises(ValueError, match="critic_network must read every actor output"):
         PDQNLoss(modules.actor, other.critic)
     modules.actor.module.__dict__["_buffers"].pop("low")

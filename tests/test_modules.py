@@ -9,8 +9,8 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from hybrid_tasks import make_specs
 from ris_torchrl.modules import (
-    HybridActionLayout,
     BoundedMLP,
+    HybridActionLayout,
     HybridEGreedyModule,
     ParamQNet,
     from_unit,
@@ -31,9 +31,7 @@ def observations(*batch):
 @pytest.mark.parametrize("multipass", [False, True])
 def test_pdqn_shapes_and_bounds(param_sizes, multipass):
     observation_spec, action_spec = make_specs(param_sizes)
-    modules = make_pdqn_modules(
-        observation_spec, action_spec, multipass=multipass, param_sizes=param_sizes, **SMALL
-    )
+    modules = make_pdqn_modules(observation_spec, action_spec, multipass=multipass, param_sizes=param_sizes, **SMALL)
     layout = modules.layout
     assert layout.param_sizes == param_sizes and layout.num_actions == len(param_sizes)
     td = modules.policy(observations(2, 7))
@@ -89,9 +87,7 @@ def test_multipass_q_k_ignores_other_blocks():
 
 def test_joint_critic_q_k_sees_all_blocks():
     observation_spec, action_spec = make_specs((1, 2, 1))
-    critic = make_pdqn_modules(
-        observation_spec, action_spec, param_sizes=(1, 2, 1), **SMALL
-    ).critic.module
+    critic = make_pdqn_modules(observation_spec, action_spec, param_sizes=(1, 2, 1), **SMALL).critic.module
     obs, params = torch.randn(6, 5), action_spec["action", "params"].rand((6,))
     changed = params.clone()
     changed[:, 1:3] += 1.0
@@ -134,8 +130,7 @@ def test_pddpg_shapes_and_bounds(param_sizes):
 def test_actor_population_vmap_matches_individual_calls():
     observation_spec, action_spec = make_specs((1, 2, 1))
     actors = [
-        make_pdqn_modules(observation_spec, action_spec, param_sizes=(1, 2, 1), **SMALL).actor.module
-        for _ in range(3)
+        make_pdqn_modules(observation_spec, action_spec, param_sizes=(1, 2, 1), **SMALL).actor.module for _ in range(3)
     ]
     population = TensorDict.from_modules(*actors, as_module=True)
     base = actors[0]

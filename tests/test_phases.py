@@ -55,8 +55,7 @@ def test_controllers_are_batched_over_leading_dimensions():
     gen = torch.Generator().manual_seed(3)
     h0 = complex_normal((3, 4), gen, "cpu")
     c = complex_normal((3, 4, 16), gen, "cpu")
-    for levels in (phases.optimal(h0, c, 2), phases.ao(h0, c, 2, 3, gen), phases.random(c, 2, gen),
-                   phases.fixed(c, 2)):
+    for levels in (phases.optimal(h0, c, 2), phases.ao(h0, c, 2, 3, gen), phases.random(c, 2, gen), phases.fixed(c, 2)):
         assert levels.shape == (3, 4, 16) and levels.dtype == torch.long
         assert levels.min() >= 0 and levels.max() < 4
     flat = phases.optimal(h0.reshape(12), c.reshape(12, 16), 2)

@@ -4,7 +4,7 @@ import math
 import re
 
 import torch
-from hypothesis import example, HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from ris_torchrl import RISUAVEnv, SystemConfig
@@ -12,14 +12,39 @@ from ris_torchrl.envs.config import AOI_REWARDS, ENERGY_ACCOUNTINGS, HARVEST_MOD
 
 configs = st.builds(
     lambda area, n, bits, phase, harvest, accounting, reward, h_u, e_max, z_min, k1, n_ris, m, seed: dict(
-        x_max=area, y_max=area * 0.7, n_devices=n, bits=max(bits, 2) if phase == "fixed" else bits,
-        phase=phase, harvest=harvest, energy_accounting=accounting, aoi_reward=reward, h_u=h_u,
-        e_max=e_max, z_min=z_min, k1=k1, m_r=m, m_c=m, n_slots=4, layout_seed=seed,
-        ris_positions=[[area * (i + 1) / (n_ris + 1), area * 0.35, 20.0] for i in range(n_ris)]),
-    st.floats(10.0, 2000.0), st.integers(1, 6), st.integers(1, 4), st.sampled_from(PHASE_CONTROLLERS),
-    st.sampled_from(HARVEST_MODELS), st.sampled_from(ENERGY_ACCOUNTINGS), st.sampled_from(AOI_REWARDS),
-    st.floats(SMALLEST, 200.0), st.floats(1e-9, 1e-3), st.floats(0.0, 1e7),
-    st.floats(1.5, 5.0), st.integers(1, 3), st.integers(1, 4), st.integers(0, 1000))
+        x_max=area,
+        y_max=area * 0.7,
+        n_devices=n,
+        bits=max(bits, 2) if phase == "fixed" else bits,
+        phase=phase,
+        harvest=harvest,
+        energy_accounting=accounting,
+        aoi_reward=reward,
+        h_u=h_u,
+        e_max=e_max,
+        z_min=z_min,
+        k1=k1,
+        m_r=m,
+        m_c=m,
+        n_slots=4,
+        layout_seed=seed,
+        ris_positions=[[area * (i + 1) / (n_ris + 1), area * 0.35, 20.0] for i in range(n_ris)],
+    ),
+    st.floats(10.0, 2000.0),
+    st.integers(1, 6),
+    st.integers(1, 4),
+    st.sampled_from(PHASE_CONTROLLERS),
+    st.sampled_from(HARVEST_MODELS),
+    st.sampled_from(ENERGY_ACCOUNTINGS),
+    st.sampled_from(AOI_REWARDS),
+    st.floats(SMALLEST, 200.0),
+    st.floats(1e-9, 1e-3),
+    st.floats(0.0, 1e7),
+    st.floats(1.5, 5.0),
+    st.integers(1, 3),
+    st.integers(1, 4),
+    st.integers(0, 1000),
+)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -40,8 +65,10 @@ def test_random_configs_and_actions_stay_finite(kwargs, seed, scale):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.sampled_from(["x_max", "e_max", "a_max", "bits", "n_devices", "z_min", "eta", "omega"]),
-       st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10, 10)))
+@given(
+    st.sampled_from(["x_max", "e_max", "a_max", "bits", "n_devices", "z_min", "eta", "omega"]),
+    st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10, 10)),
+)
 @example("omega", 8.615349952697496e-259)  # once passed validation and gave a reward of -inf in float32
 def test_only_named_value_errors(field, value):
     try:

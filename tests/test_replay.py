@@ -1,4 +1,4 @@
-"""Replay buffers: PER through TorchRL, priorities from the loss, beta annealing."""
+"""Replay buffers: PER through TorchRL, priorities from the loss (beta annealing: test_learner)."""
 
 import pytest
 import torch
@@ -8,7 +8,7 @@ from torchrl.objectives import SoftUpdate
 from hybrid_tasks import make_specs, random_transitions
 from ris_torchrl.modules import make_pdqn_modules
 from ris_torchrl.objectives import PDQNLoss
-from ris_torchrl.replay import BetaAnnealer, make_replay_buffer
+from ris_torchrl.replay import make_replay_buffer
 
 SPECS = make_specs((2, 2))
 
@@ -56,26 +56,12 @@ def test_high_priority_transitions_are_sampled_more():
     assert counts[0] == pytest.approx(0.5, abs=0.05)
 
 
-def test_beta_annealer_reaches_one_and_stays():
-    buffer = make_replay_buffer(10, 4, beta=0.4)
-    annealer = BetaAnnealer(buffer, total_steps=10)
-    assert annealer.step(5) == pytest.approx(0.7) and buffer.sampler.beta == pytest.approx(0.7)
-    annealer.step(100)
-    assert annealer.beta == 1.0
-    with pytest.raises(ValueError, match="prioritised"):
-        BetaAnnealer(make_replay_buffer(10, 4, prioritized=False), total_steps=10)
-    with pytest.raises(ValueError, match="total_steps"):
-        BetaAnnealer(buffer, total_steps=0)
-
-
 @pytest.mark.parametrize("prioritized", [False, True])
 def test_seeded_generator_makes_sampling_reproducible(prioritized):
     data = random_transitions(*SPECS, 40)
     samples = []
     for _ in range(2):
-        buffer = make_replay_buffer(
-            40, 16, prioritized=prioritized, generator=torch.Generator().manual_seed(1)
-        )
+        buffer = make_replay_buffer(40, 16, prioritized=prioritized, generator=torch.Generator().manual_seed(1))
         buffer.extend(data)
         samples.append(buffer.sample()["index"])
     assert torch.equal(*samples)

@@ -2,12 +2,13 @@
 
 import json
 import math
+import subprocess
+import sys
 
 import pytest
 import yaml
-from scipy import stats
 
-from ris_torchrl.report import expected_runs, main, report, summarize, t_quantile
+from ris_torchrl.report import expected_runs, main, report, summarize
 
 AOI = {("b", 0): 10.0, ("b", 1): 14.0, ("a", 0): 30.0, ("a", 1): 33.0, ("a", 2): 39.0}
 
@@ -15,14 +16,21 @@ AOI = {("b", 0): 10.0, ("b", 1): 14.0, ("a", 0): 30.0, ("a", 1): 33.0, ("a", 2):
 def write_sweep(root, aoi=AOI, incomplete=("b", 2)):
     """A sweep of algo b,a x seed range(3) with the runs of ``aoi`` finished and one started."""
     root.mkdir(parents=True, exist_ok=True)
-    multirun = {"report": {"figures": ["bars", "convergence"], "x": "algo.name"},
-                "hydra": {"sweeper": {"params": {"algo": "b,a", "seed": "range(3)"}},
-                          "overrides": {"task": ["+experiment=compare", "trainer.generations=10"]}}}
+    multirun = {
+        "report": {"figures": ["bars", "convergence"], "x": "algo.name"},
+        "hydra": {
+            "sweeper": {"params": {"algo": "b,a", "seed": "range(3)"}},
+            "overrides": {"task": ["+experiment=compare", "trainer.generations=10"]},
+        },
+    }
     (root / "multirun.yaml").write_text(yaml.safe_dump(multirun))
     for (algo, seed), value in aoi.items():
         run = write_run(root, algo, seed)
-        (run / "summary.json").write_text(json.dumps({"algo": algo, "aoi": value, "energy_per_slot": 100 + seed,
-                                                       "upload_rate": 0.1, "return": -value}))
+        (run / "summary.json").write_text(
+            json.dumps(
+                {"algo": algo, "aoi": value, "energy_per_slot": 100 + seed, "upload_rate": 0.1, "return": -value}
+            )
+        )
         rows = ["generation,eval_return,eval_aoi,eval_energy_per_slot,mean_fitness"]
         rows += [f"{g},{-value * g / 10},{value + 10 - g},{100 + g},-1" for g in (5, 10)]
         rows += ["11,,,,-1"]  # a generation without evaluation
@@ -34,22 +42,18 @@ def write_sweep(root, aoi=AOI, incomplete=("b", 2)):
 def write_run(root, algo, seed):
     run = root / f"algo={algo},seed={seed}"
     (run / ".hydra").mkdir(parents=True)
-    (run / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump(
-        [f"algo={algo}", f"seed={seed}", "+experiment=compare", "trainer.generations=10"]))
+    (run / ".hydra" / "overrides.yaml").write_text(
+        yaml.safe_dump([f"algo={algo}", f"seed={seed}", "+experiment=compare", "trainer.generations=10"])
+    )
     (run / "config.yaml").write_text(yaml.safe_dump({"algo": {"name": algo}, "seed": seed}))
     return run
-
-
-@pytest.mark.parametrize("df", [1, 2, 4, 9, 30])
-def test_t_quantile_matches_scipy(df):
-    assert t_quantile(0.975, df) == pytest.approx(stats.t.ppf(0.975, df), rel=1e-4)
 
 
 def test_summarize_ci_by_hand():
     out = summarize([30.0, 33.0, 39.0])  # mean 34, s^2 = (16 + 1 + 25) / 2 = 21
     assert out["mean"] == pytest.approx(34.0)
     assert out["std"] == pytest.approx(math.sqrt(21.0))
-    assert out["ci95"] == pytest.approx(4.302653 * math.sqrt(21.0 / 3), rel=1e-5)
+    assert out["ci95"] == pytest.approx(4.302653 * math.sqrt(21.0 / 3), rel=1e-5)  # t_{0.975, 2} from tables
     assert math.isnan(summarize([1.0])["ci95"])
 
 
@@ -66,8 +70,8 @@ def test_report_table_ci_and_missing(tmp_path):
     b, a = rows
     assert (a["n"], b["n"]) == (3, 2)
     assert a["aoi_mean"] == pytest.approx(34.0)
-    assert a["aoi_ci95"] == pytest.approx(stats.t.ppf(0.975, 2) * math.sqrt(21.0 / 3))
-    assert b["aoi_ci95"] == pytest.approx(stats.t.ppf(0.975, 1) * math.sqrt(8.0 / 2))
+    assert a["aoi_ci95"] == pytest.approx(4.302653 * math.sqrt(21.0 / 3), rel=1e-5)  # t_{0.975, 2}
+    assert b["aoi_ci95"] == pytest.approx(12.706205 * math.sqrt(8.0 / 2), rel=1e-5)  # t_{0.975, 1}
     assert b["energy_per_slot_mean"] == pytest.approx(100.5)
     markdown = (tmp_path / "out" / "results.md").read_text()
     assert "5 of 6 runs finished" in markdown
@@ -103,3 +107,10 @@ def test_trajectory_distance_to_the_ris(tmp_path):
     (row,) = trajectory_table({("ipdqn",): runs}, ["algo.name"], [[200.0, 200.0, 20.0], [0.0, 0.0, 20.0]])
     assert row["ris_distance_mean"] == pytest.approx(100.0)
     assert row["n"] == 2 and row["ris_distance_ci95"] == pytest.approx(0.0)
+
+
+def test_report_imports_neither_torch_nor_matplotlib():
+    """``ris-report --help`` answers at once: the report's modules load torch and matplotlib on use."""
+    code = "import sys, ris_torchrl.report; print('torch' in sys.modules, 'matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "False"]

@@ -37,8 +37,15 @@ SCENARIO = {
     "x_max": 600.0,
     "y_max": 600.0,
 }
-OVERRIDES = ["algo=greedy", "env.n_devices=15", "env.ris_positions=[[100.0,100.0,20.0],[300.0,300.0,20.0]]",
-             "env.harvest=logistic", "env.x_max=600", "env.y_max=600", "trainer=smoke"]
+OVERRIDES = [
+    "algo=greedy",
+    "env.n_devices=15",
+    "env.ris_positions=[[100.0,100.0,20.0],[300.0,300.0,20.0]]",
+    "env.harvest=logistic",
+    "env.x_max=600",
+    "env.y_max=600",
+    "trainer=smoke",
+]
 
 
 # ``ris-train`` of this Python environment, whichever way it was installed.
@@ -69,15 +76,20 @@ def compare(run_dir: Path, *, episodes: int, n_slots: int, seed: int = 0) -> dic
     (phase controller ``off``); saves the trajectories."""
     custom = SystemConfig(**SCENARIO, n_slots=n_slots)
     results = {}
-    for name, system in (("default", SystemConfig(n_slots=n_slots)), ("custom", custom),
-                         ("no_ris", custom.replace(phase="off"))):
+    for name, system in (
+        ("default", SystemConfig(n_slots=n_slots)),
+        ("custom", custom),
+        ("no_ris", custom.replace(phase="off")),
+    ):
         summary, rollout, env = evaluate(GreedyPolicy, system, episodes, seed)
         results[name] = summary
         save_trajectory(rollout, env, run_dir / f"greedy_{name}.png", title=f"Greedy, {name} scenario")
     print(f"\nGreedy over {episodes} episodes of {n_slots} slots (mean +- standard error):")
     for name, summary in results.items():
-        print(f"  {name:8s} AoI {summary['aoi']:6.2f} +- {summary['aoi_sem']:.2f}   "
-              f"energy/slot {summary['energy_per_slot']:6.1f} J   uploads/slot {summary['upload_rate']:.2f}")
+        print(
+            f"  {name:8s} AoI {summary['aoi']:6.2f} +- {summary['aoi_sem']:.2f}   "
+            f"energy/slot {summary['energy_per_slot']:6.1f} J   uploads/slot {summary['upload_rate']:.2f}"
+        )
     return results
 
 
@@ -89,10 +101,14 @@ def main(run_dir: str | Path | None = None, *, quick: bool = False, cli: bool = 
     result = {"run_dir": run_dir, "python": from_python()}
     if cli:
         result["cli"] = from_cli(run_dir / "cli")
-        same = all(abs(result["cli"][k] - result["python"][k]) < 1e-6 * max(1.0, abs(result["python"][k]))
-                   for k in ("aoi", "energy_per_slot", "upload_rate", "return"))
-        print(f"\nthe CLI and the Python route {'agree' if same else 'DIFFER'}: "
-              f"AoI {result['cli']['aoi']:.3f} vs {result['python']['aoi']:.3f}")
+        same = all(
+            abs(result["cli"][k] - result["python"][k]) < 1e-6 * max(1.0, abs(result["python"][k]))
+            for k in ("aoi", "energy_per_slot", "upload_rate", "return")
+        )
+        print(
+            f"\nthe CLI and the Python route {'agree' if same else 'DIFFER'}: "
+            f"AoI {result['cli']['aoi']:.3f} vs {result['python']['aoi']:.3f}"
+        )
         result["same"] = same
 
     # Variants are validated copies (config.replace); an invalid field raises a ValueError.

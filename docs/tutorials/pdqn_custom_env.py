@@ -7,8 +7,8 @@ The recipe, in a plain TorchRL loop:
 2. build the actor, critic and greedy policy from the env's specs with ``make_pdqn_modules``
    and add ``HybridEGreedyModule`` for exploration;
 3. collect with TorchRL's ``Collector`` into ``make_replay_buffer(prioritized=True)``;
-4. optimise ``PDQNLoss`` with two optimisers, update the targets with ``SoftUpdate``, write the
-   new priorities back and anneal beta with ``BetaAnnealer``.
+4. learn with ``PDQNLoss`` through a ``Learner`` (the update step of ``ris-train``): two Adam
+   optimisers, soft target updates, the new priorities written back, beta annealed to 1.
 
 Run ``python docs/tutorials/pdqn_custom_env.py --frames 20000`` (a few minutes on a CPU; the
 greedy return rises from about -1.3 for random actions to about 2); add ``--multipass`` for
@@ -27,12 +27,12 @@ from tensordict.nn import TensorDictSequential
 from torchrl.collectors import Collector
 from torchrl.envs import RewardSum, TransformedEnv
 from torchrl.envs.utils import ExplorationType, set_exploration_type
-from torchrl.objectives import SoftUpdate
 
 from ris_torchrl.envs.hybrid_gym import HybridGymEnv
+from ris_torchrl.learner import Learner
 from ris_torchrl.modules import HybridEGreedyModule, make_pdqn_modules
 from ris_torchrl.objectives import PDQNLoss
-from ris_torchrl.replay import BetaAnnealer, make_replay_buffer
+from ris_torchrl.replay import make_replay_buffer
 
 
 class PointGoalEnv(gym.Env):
@@ -113,23 +113,26 @@ def main(
     """Trains P-DQN (MP-DQN if ``multipass``) and returns the greedy policy's mean return."""
     torch.manual_seed(seed)
     env = make_env(seed)
-    modules = make_pdqn_modules(
-        env.observation_spec, env.action_spec, multipass=multipass, param_sizes=(2, 1)
-    )
+    modules = make_pdqn_modules(env.observation_spec, env.action_spec, multipass=multipass, param_sizes=(2, 1))
     exploration = HybridEGreedyModule(
-        env.action_spec, eps_init=1.0, eps_end=0.05, annealing_num_steps=total_frames // 2,
+        env.action_spec,
+        eps_init=1.0,
+        eps_end=0.05,
+        annealing_num_steps=total_frames // 2,
         param_noise_std=0.1,
     )
     loss = PDQNLoss(modules.actor, modules.critic, inverting_gradients=True)
     loss.make_value_estimator(gamma=0.95)
-    target_updater = SoftUpdate(loss, tau=0.01)
-    actor_optimizer = torch.optim.Adam(loss.actor_network_params.values(True, True), lr=1e-4)
-    critic_optimizer = torch.optim.Adam(loss.critic_network_params.values(True, True), lr=1e-3)
-    buffer = make_replay_buffer(
-        10_000, batch_size, alpha=0.6, beta=0.4, generator=torch.Generator().manual_seed(seed)
+    buffer = make_replay_buffer(10_000, batch_size, alpha=0.6, beta=0.4, generator=torch.Generator().manual_seed(seed))
+    learner = Learner.adam(
+        loss,
+        buffer,
+        critic_lr=1e-3,
+        actor_lr=1e-4,
+        tau=0.01,
+        grad_clip=10.0,
+        beta_steps=total_frames // frames_per_batch * updates_per_batch,
     )
-    total_updates = max(1, total_frames // frames_per_batch * updates_per_batch)
-    beta = BetaAnnealer(buffer, total_steps=total_updates)
     collector = Collector(
         env,
         TensorDictSequential(modules.policy, exploration),
@@ -138,31 +141,21 @@ def main(
         auto_register_policy_transforms=False,  # the policy needs no env transform
     )
     frames = updates = 0
+    losses = {}
     for iteration, data in enumerate(collector):
         frames += data.numel()
-        buffer.extend(data)
+        learner.store(data)
         exploration.step(data.numel())
         if len(buffer) < learning_starts:
             continue
-        for _ in range(updates_per_batch):
-            batch = buffer.sample()
-            losses = loss(batch)
-            actor_optimizer.zero_grad()
-            critic_optimizer.zero_grad()
-            (losses["loss_actor"] + losses["loss_value"]).backward()
-            torch.nn.utils.clip_grad_norm_(loss.critic_network_params.values(True, True), 10.0)
-            actor_optimizer.step()
-            critic_optimizer.step()
-            target_updater.step()
-            buffer.update_tensordict_priority(batch)
-            beta.step()
-            updates += 1
+        losses = learner.learn(updates_per_batch)
+        updates += updates_per_batch
         finished = data["next", "done"].squeeze(-1)
         if iteration % 50 == 0 and finished.any():
             episode_return = data["next", "episode_reward"][finished].mean().item()
             print(
                 f"frames {frames:6d}  epsilon {exploration.eps.item():.2f}  "
-                f"episode return {episode_return:6.2f}  loss {losses['loss_value'].item():.4f}"
+                f"episode return {episode_return:6.2f}  loss {losses['loss_value']:.4f}"
             )
     collector.shutdown()
     eval_return = evaluate(env, modules.policy, eval_episodes)

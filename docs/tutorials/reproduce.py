@@ -31,8 +31,9 @@ def main(out: str | Path | None = None, *, experiment: str = "smoke/phases", lau
     (``out``: a temporary directory by default); returns the report's paths and table."""
     out = Path(out or tempfile.mkdtemp(prefix="ris-reproduce-"))
     sweep, report = out / "sweep", out / "report"
-    subprocess.run([*RIS_TRAIN, "-m", f"+experiment={experiment}", f"launcher={launcher}",
-                    f"hydra.sweep.dir={sweep}"], check=True)
+    subprocess.run(
+        [*RIS_TRAIN, "-m", f"+experiment={experiment}", f"launcher={launcher}", f"hydra.sweep.dir={sweep}"], check=True
+    )
     subprocess.run([*RIS_REPORT, str(sweep), "--out", str(report)], check=True)
     figures = sorted(path.name for path in report.glob("*.png"))
     print(f"figures in {report}: {', '.join(figures)}")
@@ -41,8 +42,11 @@ def main(out: str | Path | None = None, *, experiment: str = "smoke/phases", lau
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--experiment", default="smoke/phases",
-                        help="compare, lr, convergence, zmin, emax, trajectory, phases, pareto, or smoke/<name>")
+    parser.add_argument(
+        "--experiment",
+        default="smoke/phases",
+        help="compare, lr, convergence, zmin, emax, trajectory, phases, pareto, or smoke/<name>",
+    )
     parser.add_argument("--launcher", default="local", choices=["local", "serial", "slurm"])
     parser.add_argument("--out", default=None, help="where the sweep and its report go (default: a temporary dir)")
     args = parser.parse_args()

@@ -23,12 +23,17 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 
-RUN_FILES = ("config.yaml", "metrics.csv", "checkpoint.pt", "summary.json", "convergence.png",
-             "trajectory.png", "logs")
+RUN_FILES = ("config.yaml", "metrics.csv", "checkpoint.pt", "summary.json", "convergence.png", "trajectory.png", "logs")
 
 # A few seconds of training: a population of 2 on 8-slot episodes, small networks.
-QUICK = ["algo.population=2", "env.n_slots=8", "algo.hidden_sizes=[32,32]",
-         "trainer.batch_size=8", "trainer.learning_starts=8", "trainer.progress=false"]
+QUICK = [
+    "algo.population=2",
+    "env.n_slots=8",
+    "algo.hidden_sizes=[32,32]",
+    "trainer.batch_size=8",
+    "trainer.learning_starts=8",
+    "trainer.progress=false",
+]
 
 
 # ``ris-train`` of this Python environment, whichever way it was installed.
@@ -39,20 +44,31 @@ RIS_TRAIN = [sys.executable, "-m", "ris_torchrl.train"]
 def read_metrics(run_dir: Path) -> list[dict[str, float]]:
     """``metrics.csv`` as a list of rows; empty cells (generations without evaluation) are NaN."""
     with (run_dir / "metrics.csv").open() as stream:
-        return [{key: float(value) if value else float("nan") for key, value in row.items()}
-                for row in csv.DictReader(stream)]
+        return [
+            {key: float(value) if value else float("nan") for key, value in row.items()}
+            for row in csv.DictReader(stream)
+        ]
+
+
 # --8<-- [end:read_metrics]
 
 
-def main(run_dir: str | Path | None = None, *, generations: int = 10, quick: bool = False,
-         seed: int = 0, show: bool = False) -> dict:
+def main(
+    run_dir: str | Path | None = None, *, generations: int = 10, quick: bool = False, seed: int = 0, show: bool = False
+) -> dict:
     """Trains AO-IPDQN through the CLI into ``run_dir`` (a temporary directory by default) and
     returns the summary, the metrics rows and the run directory."""
     run_dir = Path(run_dir) if run_dir is not None else Path(tempfile.mkdtemp(prefix="ipdqn-"))
 
     # --- 1. train: any config value can be overridden on the command line -----------------------
-    command = [*RIS_TRAIN, "algo=ipdqn", "trainer=smoke", f"trainer.generations={generations}",
-               f"seed={seed}", f"hydra.run.dir={run_dir}"]
+    command = [
+        *RIS_TRAIN,
+        "algo=ipdqn",
+        "trainer=smoke",
+        f"trainer.generations={generations}",
+        f"seed={seed}",
+        f"hydra.run.dir={run_dir}",
+    ]
     if quick:
         command += QUICK
     print("$", " ".join(command))
@@ -63,17 +79,20 @@ def main(run_dir: str | Path | None = None, *, generations: int = 10, quick: boo
 
     # --- 2. read metrics.csv and summary.json ---------------------------------------------------
     rows = read_metrics(run_dir)
-    print(f"\n{'gen':>4} {'frames':>7} {'best':>9} {'mean':>9} {'AoI':>6} {'energy':>7} {'eps':>5} "
-          f"{'loss_value':>10} {'eval AoI':>8}")
+    print(
+        f"\n{'gen':>4} {'frames':>7} {'best':>9} {'mean':>9} {'AoI':>6} {'energy':>7} {'eps':>5} "
+        f"{'loss_value':>10} {'eval AoI':>8}"
+    )
     for row in rows:
-        print(f"{row['generation']:4.0f} {row['frames']:7.0f} {row['best_fitness']:9.1f} "
-              f"{row['mean_fitness']:9.1f} {row['train_aoi']:6.2f} {row['train_energy']:7.1f} "
-              f"{row['epsilon']:5.2f} {row['loss_value']:10.4f} {row['eval_aoi']:8.2f}")
+        print(
+            f"{row['generation']:4.0f} {row['frames']:7.0f} {row['best_fitness']:9.1f} "
+            f"{row['mean_fitness']:9.1f} {row['train_aoi']:6.2f} {row['train_energy']:7.1f} "
+            f"{row['epsilon']:5.2f} {row['loss_value']:10.4f} {row['eval_aoi']:8.2f}"
+        )
     summary = json.loads((run_dir / "summary.json").read_text())
     n = summary["episodes"]
     print(f"\nfinal evaluation of the best actor over {n} episodes:")
-    for name, unit in (("aoi", ""), ("energy_per_slot", " J"), ("upload_rate", " per slot"),
-                       ("return", "")):
+    for name, unit in (("aoi", ""), ("energy_per_slot", " J"), ("upload_rate", " per slot"), ("return", "")):
         print(f"  {name:16s} {summary[name]:10.3f} +- {summary[name + '_sem']:.3f}{unit}")
 
     # --- 3. a plot of your own, and the run's plots ---------------------------------------------

@@ -1,7 +1,16 @@
-"""Collectors: the evolutionary (GA population) collector of AO-IPDQN and its genetic operators."""
+"""The GA population of AO-IPDQN, its genetic operators and the collector that rolls it out."""
 
-from .evolutionary import EvolutionaryCollector, actor_parameters
+from .evolutionary import EvolutionaryCollector
 from .ga import crossover, elites, mutate, next_generation, tournament
+from .population import Population, actor_parameters
 
-__all__ = ["EvolutionaryCollector", "actor_parameters", "crossover", "elites", "mutate", "next_generation",
-           "tournament"]
+__all__ = [
+    "EvolutionaryCollector",
+    "Population",
+    "actor_parameters",
+    "crossover",
+    "elites",
+    "mutate",
+    "next_generation",
+    "tournament",
+]

@@ -33,8 +33,9 @@ def crossover(parents_a: TensorDictBase, parents_b: TensorDictBase, generator: t
     return parents_a.apply(mix, parents_b)
 
 
-def mutate(population: TensorDictBase, rate: float, scale: float, fraction: float,
-           generator: torch.Generator) -> tuple[TensorDictBase, torch.Tensor]:
+def mutate(
+    population: TensorDictBase, rate: float, scale: float, fraction: float, generator: torch.Generator
+) -> tuple[TensorDictBase, torch.Tensor]:
     """Mutate each individual with probability ``rate`` (Step 6): a random ``fraction`` of its
     entries w gets Gaussian noise of standard deviation ``scale`` |w| (relative, as in ERL).
 
@@ -53,9 +54,15 @@ def mutate(population: TensorDictBase, rate: float, scale: float, fraction: floa
     return population.apply(perturb), chosen
 
 
-def next_generation(population: TensorDictBase, fitness: torch.Tensor, generator: torch.Generator, *,
-                    mutation_rate: float = 0.9, mutation_scale: float = 0.1,
-                    mutation_fraction: float = 0.1) -> TensorDictBase:
+def next_generation(
+    population: TensorDictBase,
+    fitness: torch.Tensor,
+    generator: torch.Generator,
+    *,
+    mutation_rate: float = 0.9,
+    mutation_scale: float = 0.1,
+    mutation_fraction: float = 0.1,
+) -> TensorDictBase:
     """One GA step of Algorithm 1: the top psi/2 survive unchanged; psi/2 tournament winners are
     crossed with the elites (elite i with winner i) and the children are mutated."""
     size = population.batch_size[0]

@@ -2,6 +2,6 @@
 
 from .config import SystemConfig
 from .hybrid_gym import HybridGymEnv
-from .ris_uav import RISUAVEnv
+from .ris_uav import RISUAVEnv, device_layout
 
-__all__ = ["HybridGymEnv", "RISUAVEnv", "SystemConfig"]
+__all__ = ["HybridGymEnv", "RISUAVEnv", "SystemConfig", "device_layout"]

@@ -75,8 +75,9 @@ def uav_ris_channel(q_uav: torch.Tensor, q_ris: torch.Tensor, config: SystemConf
     return path_gain(d, config.k2, config).sqrt()[..., None] * a
 
 
-def ris_device_components(q_ris: torch.Tensor, q_devices: torch.Tensor,
-                          config: SystemConfig) -> tuple[torch.Tensor, torch.Tensor]:
+def ris_device_components(
+    q_ris: torch.Tensor, q_devices: torch.Tensor, config: SystemConfig
+) -> tuple[torch.Tensor, torch.Tensor]:
     """The two parts of the Rician RIS-IoTD channels, Eq. (4): h_RD = los + scale * g.
 
     ``q_ris``: (..., 3), broadcast against ``q_devices``: (..., N, 3). Returns the deterministic
@@ -87,13 +88,15 @@ def ris_device_components(q_ris: torch.Tensor, q_devices: torch.Tensor,
     direction = (q_devices - q_ris[..., None, :])[..., :2] / d[..., None]
     amplitude = path_gain(d, config.k3, config).sqrt()
     r = config.r_rd
-    los = (amplitude * math.sqrt(r / (r + 1.0)))[..., None] * steering_vector(direction, config.m_r, config.m_c,
-                                                                            config.spacing)
+    los = (amplitude * math.sqrt(r / (r + 1.0)))[..., None] * steering_vector(
+        direction, config.m_r, config.m_c, config.spacing
+    )
     return los, amplitude * math.sqrt(1.0 / (r + 1.0))
 
 
-def ris_device_channel(q_ris: torch.Tensor, q_devices: torch.Tensor, nlos: torch.Tensor,
-                       config: SystemConfig) -> torch.Tensor:
+def ris_device_channel(
+    q_ris: torch.Tensor, q_devices: torch.Tensor, nlos: torch.Tensor, config: SystemConfig
+) -> torch.Tensor:
     """Rician RIS-IoTD channels h_RD, Eq. (4): shape (..., N, M), with ``nlos`` ~ CN(0, I_M)."""
     los, scale = ris_device_components(q_ris, q_devices, config)
     return los + scale[..., None] * nlos

@@ -30,7 +30,7 @@ def dbm_to_watt(dbm: float) -> float:
 
 @dataclass
 class SystemConfig:
-    """All parameters of the system model (spec section 1), validated on construction."""
+    """All parameters of the system model (docs/system-model.md, "Defaults"), validated on construction."""
 
     # --- scenario -----------------------------------------------------------------
     x_max: float = 400.0
@@ -77,7 +77,7 @@ class SystemConfig:
     bits: int = 2
     """b, phase quantisation bits (2^b levels)."""
     phase: str = "ao"
-    """Phase controller: one of ao, optimal, fixed, random, off (spec section 3)."""
+    """Phase controller: one of ao, optimal, fixed, random, off (docs/system-model.md, "RIS phase controllers")."""
     ao_iters: int = 5
     """Maximum sweeps of the AO-RIS coordinate ascent (Algorithm 3)."""
 
@@ -168,7 +168,16 @@ class SystemConfig:
         """M = M_r * M_c, reflecting elements per RIS."""
         return self.m_r * self.m_c
 
-    def replace(self, **changes) -> "SystemConfig":
+    @classmethod
+    def from_config(cls, node) -> SystemConfig:
+        """The validated SystemConfig of a config node (e.g. a run's ``cfg.env``, an OmegaConf
+        ``DictConfig``, or a plain mapping of field values)."""
+        from omegaconf import DictConfig, OmegaConf
+
+        values = OmegaConf.to_container(node, resolve=True) if isinstance(node, DictConfig) else dict(node)
+        return cls(**values)
+
+    def replace(self, **changes) -> SystemConfig:
         """A validated copy with some fields changed."""
         return dataclasses.replace(self, **changes)
 
@@ -193,18 +202,48 @@ class SystemConfig:
             if value not in options:
                 fail(name, value, f"one of {', '.join(options)}")
 
-        for name in ("x_max", "y_max", "t_d", "h_u", "a_max", "spacing", "f_c", "k1", "k2",
-                     "k3", "alpha_0", "p_u", "p_d", "sigma2", "bandwidth", "e_max", "omega",
-                     "harvest_saturation", "harvest_steepness", "harvest_midpoint",
-                     "p_s", "p_m", "u_r", "v_h", "rho", "g"):
+        for name in (
+            "x_max",
+            "y_max",
+            "t_d",
+            "h_u",
+            "a_max",
+            "spacing",
+            "f_c",
+            "k1",
+            "k2",
+            "k3",
+            "alpha_0",
+            "p_u",
+            "p_d",
+            "sigma2",
+            "bandwidth",
+            "e_max",
+            "omega",
+            "harvest_saturation",
+            "harvest_steepness",
+            "harvest_midpoint",
+            "p_s",
+            "p_m",
+            "u_r",
+            "v_h",
+            "rho",
+            "g",
+        ):
             positive(name)
         for name in ("d0", "z", "z_min", "r_ud", "r_rd"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and 0 <= value <= LARGEST):
                 fail(name, value, f"a number in [0, {LARGEST:g}]")
-        for name, low, high in (("n_devices", 1, 4096), ("n_slots", 1, 10**6), ("m_r", 1, 256),
-                                ("m_c", 1, 256), ("bits", 1, 8), ("ao_iters", 1, 1000),
-                                ("layout_seed", 0, 2**63 - 1)):
+        for name, low, high in (
+            ("n_devices", 1, 4096),
+            ("n_slots", 1, 10**6),
+            ("m_r", 1, 256),
+            ("m_c", 1, 256),
+            ("bits", 1, 8),
+            ("ao_iters", 1, 1000),
+            ("layout_seed", 0, 2**63 - 1),
+        ):
             integer_in(name, low, high)
         if not 0 < self.eta <= 1:
             fail("eta", self.eta, "(0, 1]")
@@ -223,9 +262,11 @@ class SystemConfig:
         def points(name, size):
             value = getattr(self, name)
             ok = isinstance(value, (list, tuple)) and all(
-                isinstance(p, (list, tuple)) and len(p) == size
+                isinstance(p, (list, tuple))
+                and len(p) == size
                 and all(isinstance(c, (int, float)) and not isinstance(c, bool) and math.isfinite(c) for c in p)
-                for p in value)
+                for p in value
+            )
             if not ok:
                 fail(name, value, f"a list of [{', '.join('xyz'[:size])}] lists of finite numbers")
 
@@ -240,15 +281,19 @@ class SystemConfig:
         if len(self.ris_positions) < 1:
             fail("ris_positions", self.ris_positions, "a non-empty list of [x, y, z]")
         for ris in self.ris_positions:
-            if (len(ris) != 3 or not 0 <= ris[0] <= self.x_max or not 0 <= ris[1] <= self.y_max
-                    or not ris[2] >= 0):
-                fail("ris_positions", self.ris_positions,
-                     f"[x, y, z] with x in [0, {self.x_max}], y in [0, {self.y_max}], z >= 0")
+            if len(ris) != 3 or not 0 <= ris[0] <= self.x_max or not 0 <= ris[1] <= self.y_max or not ris[2] >= 0:
+                fail(
+                    "ris_positions",
+                    self.ris_positions,
+                    f"[x, y, z] with x in [0, {self.x_max}], y in [0, {self.y_max}], z >= 0",
+                )
         if self.device_positions is not None:
             if len(self.device_positions) != self.n_devices:
-                fail("device_positions", self.device_positions,
-                     f"a list of n_devices={self.n_devices} [x, y] pairs")
+                fail("device_positions", self.device_positions, f"a list of n_devices={self.n_devices} [x, y] pairs")
             for pos in self.device_positions:
                 if len(pos) != 2 or not (0 <= pos[0] <= self.x_max and 0 <= pos[1] <= self.y_max):
-                    fail("device_positions", self.device_positions,
-                         f"[x, y] pairs inside [0, {self.x_max}] x [0, {self.y_max}]")
+                    fail(
+                        "device_positions",
+                        self.device_positions,
+                        f"[x, y] pairs inside [0, {self.x_max}] x [0, {self.y_max}]",
+                    )

@@ -29,13 +29,14 @@ class RISUAVGymEnv(gym.Env):
         self._env = RISUAVEnv(self.config)
         n, cfg = self.config.n_devices, self.config
         low, high = (bound.numpy().astype(np.float32) for bound in RISUAVEnv.block_bounds(cfg))
-        self.action_space = spaces.Tuple((
-            spaces.Discrete(n),
-            spaces.Tuple(tuple(spaces.Box(low, high, dtype=np.float32) for _ in range(n))),
-        ))
+        self.action_space = spaces.Tuple(
+            (
+                spaces.Discrete(n),
+                spaces.Tuple(tuple(spaces.Box(low, high, dtype=np.float32) for _ in range(n))),
+            )
+        )
         obs_spec = self._env.observation_spec["observation"]
-        self.observation_space = spaces.Box(obs_spec.space.low.numpy(), obs_spec.space.high.numpy(),
-                                            dtype=np.float32)
+        self.observation_space = spaces.Box(obs_spec.space.low.numpy(), obs_spec.space.high.numpy(), dtype=np.float32)
         self._state = None
 
     def reset(self, *, seed: int | None = None, options=None):
@@ -54,8 +55,13 @@ class RISUAVGymEnv(gym.Env):
         self._state["action", "params"] = torch.as_tensor(params)
         out = self._env.step(self._state)["next"]
         self._state = out
-        return (out["observation"].numpy(), float(out["reward"]), bool(out["terminated"]),
-                bool(out["truncated"]), self._info(out))
+        return (
+            out["observation"].numpy(),
+            float(out["reward"]),
+            bool(out["terminated"]),
+            bool(out["truncated"]),
+            self._info(out),
+        )
 
     @staticmethod
     def _info(state) -> dict:

@@ -17,9 +17,7 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
-_SUPPORTED_ACTIONS = (
-    "Tuple(Discrete(K), Tuple(Box(p_1), ..., Box(p_K))) or Tuple(Discrete(K), Box(P))"
-)
+_SUPPORTED_ACTIONS = "Tuple(Discrete(K), Tuple(Box(p_1), ..., Box(p_K))) or Tuple(Discrete(K), Box(P))"
 _SUPPORTED_OBSERVATIONS = "Box, Discrete, or a Tuple of those (nested Tuples allowed)"
 
 
@@ -35,9 +33,7 @@ def _check_observation_space(space: spaces.Space) -> None:
         for part in space.spaces:
             _check_observation_space(part)
     elif not isinstance(space, (spaces.Box, spaces.Discrete)):
-        raise ValueError(
-            f"unsupported observation space {space}; supported: {_SUPPORTED_OBSERVATIONS}."
-        )
+        raise ValueError(f"unsupported observation space {space}; supported: {_SUPPORTED_OBSERVATIONS}.")
 
 
 class HybridGymEnv(EnvBase):
@@ -78,9 +74,7 @@ class HybridGymEnv(EnvBase):
     ):
         env = gym.make(env_or_id, **make_kwargs) if isinstance(env_or_id, str) else env_or_id
         if not isinstance(env, gym.Env):
-            raise ValueError(
-                f"env_or_id must be a gymnasium.Env or an id, got {type(env).__name__}."
-            )
+            raise ValueError(f"env_or_id must be a gymnasium.Env or an id, got {type(env).__name__}.")
         super().__init__(device=device, batch_size=())
         self._env = env
         low, high = self._parse_action_space(env.action_space, param_sizes)
@@ -126,8 +120,7 @@ class HybridGymEnv(EnvBase):
             if param_sizes is None:
                 if low.size % num_actions:
                     raise ValueError(
-                        f"param_sizes must be given: Box({low.size}) does not split into "
-                        f"K={num_actions} equal blocks."
+                        f"param_sizes must be given: Box({low.size}) does not split into K={num_actions} equal blocks."
                     )
                 param_sizes = (low.size // num_actions,) * num_actions
         else:
@@ -146,8 +139,7 @@ class HybridGymEnv(EnvBase):
         param_sizes = tuple(int(size) for size in param_sizes)
         if len(param_sizes) != num_actions or min(param_sizes) < 0 or sum(param_sizes) != low.size:
             raise ValueError(
-                f"param_sizes must hold K={num_actions} non-negative sizes summing to "
-                f"P={low.size}, got {param_sizes}."
+                f"param_sizes must hold K={num_actions} non-negative sizes summing to P={low.size}, got {param_sizes}."
             )
         self.param_sizes = param_sizes
         return low, high
@@ -158,8 +150,7 @@ class HybridGymEnv(EnvBase):
             return index, params.reshape(self._param_space.shape).astype(self._param_space.dtype)
         blocks = np.split(params, np.cumsum(self.param_sizes)[:-1])
         return index, tuple(
-            block.reshape(box.shape).astype(box.dtype)
-            for block, box in zip(blocks, self._param_space.spaces)
+            block.reshape(box.shape).astype(box.dtype) for block, box in zip(blocks, self._param_space.spaces)
         )
 
     def _observation(self, observation) -> torch.Tensor:
@@ -173,9 +164,7 @@ class HybridGymEnv(EnvBase):
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
         discrete = int(tensordict.get(("action", "discrete")))
         params = tensordict.get(("action", "params")).detach().cpu().numpy()
-        observation, reward, terminated, truncated, _ = self._env.step(
-            self._gym_action(discrete, params)
-        )
+        observation, reward, terminated, truncated, _ = self._env.step(self._gym_action(discrete, params))
         flags = dict(terminated=terminated, truncated=truncated, done=terminated or truncated)
         return TensorDict(
             observation=self._observation(observation),

@@ -1,4 +1,4 @@
-"""RIS phase controllers (spec section 3), batched over any leading dimensions.
+"""RIS phase controllers (docs/system-model.md, "RIS phase controllers"), batched over any leading dimensions.
 
 Each maximises |h0 + sum_m c_m e^{j phi_m}| over phi_m in {0, 2 pi / 2^b, ..., 2 pi (2^b - 1) / 2^b}
 for one receiver, with h0 = h_UD (shape ``(...)``) and c_m = h_RD[m] h_UR[m] (shape ``(..., M)``).
@@ -18,8 +18,9 @@ def _levels(bits: int, device) -> torch.Tensor:
     return phase_shifts(torch.arange(2**bits, device=device), bits)
 
 
-def ao(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int, iters: int = 5,
-       generator: torch.Generator | None = None) -> torch.Tensor:
+def ao(
+    h_direct: torch.Tensor, cascade: torch.Tensor, bits: int, iters: int = 5, generator: torch.Generator | None = None
+) -> torch.Tensor:
     """AO-RIS, the paper's Algorithm 3: element-wise coordinate ascent from a random start.
 
     Each sweep visits the elements in order and gives each the best of its 2^b levels with the
@@ -48,7 +49,7 @@ def ao(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int, iters: int = 5,
 
 
 def optimal(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.Tensor:
-    """Exact discrete optimum by sweeping the M 2^b breakpoints in order (spec section 3).
+    """Exact discrete optimum by sweeping the M 2^b breakpoints in order (Sanchez et al. 2021).
 
     For a direction psi of the total, element m takes the level nearest psi - arg(c_m); as psi
     sweeps [0, 2 pi) that choice steps up by one level at M 2^b breakpoints, and the optimum is
@@ -66,8 +67,9 @@ def optimal(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.T
 
     offset = torch.remainder(theta + 0.5 * step, step)  # first breakpoint of each element
     order = offset.argsort(-1)
-    rank = torch.empty_like(order).scatter_(-1, order, torch.arange(m, device=order.device).expand_as(order)
-                                            .contiguous())
+    rank = torch.empty_like(order).scatter_(
+        -1, order, torch.arange(m, device=order.device).expand_as(order).contiguous()
+    )
     crossing = torch.arange(n_levels, device=cascade.device)[:, None]
     before = (start[..., None, :] + crossing) % n_levels  # (..., L, M): level before crossing j
     deltas = cascade[..., None, :] * (unit[(before + 1) % n_levels] - unit[before])
@@ -95,8 +97,14 @@ def continuous_bound(h_direct: torch.Tensor, cascade: torch.Tensor) -> torch.Ten
     return h_direct.abs() + cascade.abs().sum(-1)
 
 
-def configure(controller: str, h_direct: torch.Tensor, cascade: torch.Tensor, bits: int,
-              iters: int, generator: torch.Generator | None) -> torch.Tensor:
+def configure(
+    controller: str,
+    h_direct: torch.Tensor,
+    cascade: torch.Tensor,
+    bits: int,
+    iters: int,
+    generator: torch.Generator | None,
+) -> torch.Tensor:
     """Reflection coefficients (..., M) chosen by the named controller; zeros for ``off`` (no RIS)."""
     if controller == "off":
         return torch.zeros_like(cascade)

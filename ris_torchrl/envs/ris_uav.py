@@ -14,8 +14,24 @@ from .energy import harvested_power, propulsion_power
 PARAMS_PER_DEVICE = 3  # (a_x, a_y, delta)
 
 
+def device_layout(config: SystemConfig, generator: torch.Generator | None = None, shape=()) -> torch.Tensor:
+    """Device positions (*shape, N, 2), m, on ``generator``'s device: ``config.device_positions``,
+    or independent uniform layouts over the area (default generator: the fixed layout, seeded by
+    ``config.layout_seed``)."""
+    cfg = config
+    if generator is None:
+        generator = torch.Generator().manual_seed(cfg.layout_seed)
+    if cfg.device_positions is not None:
+        positions = torch.tensor(cfg.device_positions, dtype=torch.get_default_dtype(), device=generator.device)
+    else:
+        area = torch.tensor([cfg.x_max, cfg.y_max], device=generator.device)
+        positions = torch.rand(*shape, cfg.n_devices, 2, generator=generator, device=generator.device) * area
+    return positions.expand(*shape, cfg.n_devices, 2).clone()
+
+
 class RISUAVEnv(EnvBase):
-    """A batch of RIS-UAV systems stepped together with tensor operations (spec sections 2-4).
+    """A batch of RIS-UAV systems stepped together with tensor operations (docs/system-model.md,
+    "Equations as implemented").
 
     Action: ``("action", "discrete")`` the scheduled IoTD n in [0, N) and ``("action", "params")``
     the N concatenated blocks (a_x [m], a_y [m], delta [s]); block k sits at [3k, 3k + 3) and only
@@ -30,8 +46,7 @@ class RISUAVEnv(EnvBase):
 
     batch_locked = True
 
-    def __init__(self, config: SystemConfig | None = None, *, batch_size=(), device="cpu",
-                 seed: int | None = None):
+    def __init__(self, config: SystemConfig | None = None, *, batch_size=(), device="cpu", seed: int | None = None):
         super().__init__(device=device, batch_size=torch.Size(batch_size))
         self.config = config if config is not None else SystemConfig()
         self.generator = torch.Generator(device=self.device)
@@ -39,8 +54,7 @@ class RISUAVEnv(EnvBase):
         cfg = self.config
         self._area = torch.tensor([cfg.x_max, cfg.y_max], device=self.device)
         self.ris_positions = torch.tensor(cfg.ris_positions, dtype=torch.get_default_dtype(), device=self.device)
-        fixed_layout = self._layout(torch.Generator().manual_seed(cfg.layout_seed), ())
-        self.device_positions = fixed_layout.expand(*self.batch_size, cfg.n_devices, 2).clone()
+        self.device_positions = device_layout(cfg).to(self.device).expand(*self.batch_size, cfg.n_devices, 2).clone()
         self._ris_links()
         self._make_specs()
 
@@ -52,18 +66,22 @@ class RISUAVEnv(EnvBase):
         self.action_spec = Composite(
             action=Composite(
                 discrete=Categorical(n, shape=shape, device=dev),
-                params=Bounded(low.expand(*shape, -1), high.expand(*shape, -1), shape=(*shape, 3 * n),
-                               device=dev),
-                shape=shape, device=dev),
-            shape=shape, device=dev)
+                params=Bounded(low.expand(*shape, -1), high.expand(*shape, -1), shape=(*shape, 3 * n), device=dev),
+                shape=shape,
+                device=dev,
+            ),
+            shape=shape,
+            device=dev,
+        )
         aoi_high = (cfg.n_slots + 1.0) / cfg.n_slots
         offsets = 2 * n if cfg.observe_offsets else 0
         obs_low = torch.cat([torch.zeros(2 + 2 * n), -torch.ones(offsets)]).to(dev)
         obs_high = torch.cat([torch.ones(2), torch.full((n,), aoi_high), torch.ones(n + offsets)]).to(dev)
         scalar = dict(shape=shape, device=dev)
         self.observation_spec = Composite(
-            observation=Bounded(obs_low.expand(*shape, -1), obs_high.expand(*shape, -1),
-                                shape=(*shape, obs_low.numel()), device=dev),
+            observation=Bounded(
+                obs_low.expand(*shape, -1), obs_high.expand(*shape, -1), shape=(*shape, obs_low.numel()), device=dev
+            ),
             uav_position=Bounded(0.0, self._area.expand(*shape, -1), shape=(*shape, 2), device=dev),
             aoi=Bounded(1.0, cfg.n_slots + 1.0, shape=(*shape, n), device=dev),
             energy=Bounded(0.0, cfg.e_max, shape=(*shape, n), device=dev),
@@ -72,7 +90,9 @@ class RISUAVEnv(EnvBase):
             aoi_mean=Unbounded(**scalar),
             uploaded=Binary(shape=shape, dtype=torch.bool, device=dev),
             clipped=Binary(shape=shape, dtype=torch.bool, device=dev),
-            shape=shape, device=dev)
+            shape=shape,
+            device=dev,
+        )
         self.reward_spec = Unbounded(shape=(*shape, 1), device=dev)
         flag = lambda: Categorical(2, shape=(*shape, 1), dtype=torch.bool, device=dev)  # noqa: E731
         self.done_spec = Composite(done=flag(), terminated=flag(), truncated=flag(), shape=shape, device=dev)
@@ -101,24 +121,15 @@ class RISUAVEnv(EnvBase):
         return move
 
     # --- state ------------------------------------------------------------------------------
-    def _layout(self, generator: torch.Generator, shape) -> torch.Tensor:
-        """Device positions (*shape, N, 2), m: the configured list or independent uniform layouts."""
-        cfg = self.config
-        if cfg.device_positions is not None:
-            positions = torch.tensor(cfg.device_positions, dtype=torch.get_default_dtype())
-        else:
-            positions = torch.rand(*shape, cfg.n_devices, 2, generator=generator,
-                                   device=generator.device) * self._area.to(generator.device)
-        return positions.to(self.device).expand(*shape, cfg.n_devices, 2).clone()
-
     def _set_seed(self, seed: int | None) -> None:
         self.generator.seed() if seed is None else self.generator.manual_seed(seed)
 
     def _reset(self, tensordict: TensorDictBase | None = None, **kwargs) -> TensorDictBase:
         cfg, shape, dev = self.config, self.batch_size, self.device
         if cfg.resample_layout:
-            self.device_positions = self._blend(tensordict, self._layout(self.generator, shape),
-                                                self.device_positions)
+            self.device_positions = self._blend(
+                tensordict, device_layout(cfg, self.generator, shape), self.device_positions
+            )
             self._ris_links()
         if cfg.random_start:
             start = torch.rand(*shape, 2, generator=self.generator, device=dev) * self._area
@@ -133,10 +144,11 @@ class RISUAVEnv(EnvBase):
             aoi_mean=torch.ones(shape, device=dev),
             uploaded=torch.zeros(shape, dtype=torch.bool, device=dev),
             clipped=torch.zeros(shape, dtype=torch.bool, device=dev),
-            batch_size=shape, device=dev)
+            batch_size=shape,
+            device=dev,
+        )
         if tensordict is not None and "_reset" in tensordict.keys() and "uav_position" in tensordict.keys():
-            fresh = fresh.apply(lambda new, old: self._blend(tensordict, new, old),
-                                tensordict.select(*fresh.keys()))
+            fresh = fresh.apply(lambda new, old: self._blend(tensordict, new, old), tensordict.select(*fresh.keys()))
         fresh["observation"] = self._observe(fresh["uav_position"], fresh["aoi"], fresh["energy"])
         fresh["done"] = torch.zeros(*shape, 1, dtype=torch.bool, device=dev)
         fresh["terminated"] = fresh["done"].clone()
@@ -158,9 +170,9 @@ class RISUAVEnv(EnvBase):
             parts.append(((self.device_positions - position[..., None, :]) / self._area).flatten(-2))
         return torch.cat(parts, dim=-1)
 
-    # --- dynamics (spec section 4) ---------------------------------------------------------------
+    # --- dynamics (the slot of docs/system-model.md) --------------------------------------------
     def _step(self, tensordict: TensorDictBase) -> TensorDictBase:
-        cfg, gen, dev = self.config, self.generator, self.device
+        cfg, dev = self.config, self.device
         shape, n = self.batch_size, cfg.n_devices
         scheduled = tensordict["action", "discrete"].reshape(shape).long()
         blocks = tensordict["action", "params"].reshape(*shape, n, PARAMS_PER_DEVICE)
@@ -201,7 +213,7 @@ class RISUAVEnv(EnvBase):
         new_energy = (available - spent).clamp_min(0.0)
         new_aoi = torch.where(sched_mask & uploaded[..., None], torch.ones_like(aoi), aoi + 1.0)
 
-        # 5. reward, Eq. (25) with the corrections of spec section 4
+        # 5. reward, Eq. (25) with the corrections listed in docs/system-model.md
         uav_energy = propulsion + charging
         if cfg.aoi_reward == "mean":
             aoi_reward = -new_aoi.mean(-1)
@@ -213,10 +225,21 @@ class RISUAVEnv(EnvBase):
         truncated = (slot >= cfg.n_slots)[..., None]
         return TensorDict(
             observation=self._observe(new_position, new_aoi, new_energy),
-            uav_position=new_position, aoi=new_aoi, energy=new_energy, slot=slot,
-            uav_energy=uav_energy, aoi_mean=new_aoi.mean(-1), uploaded=uploaded, clipped=clipped,
-            reward=reward[..., None], done=truncated.clone(), truncated=truncated,
-            terminated=torch.zeros_like(truncated), batch_size=shape, device=dev)
+            uav_position=new_position,
+            aoi=new_aoi,
+            energy=new_energy,
+            slot=slot,
+            uav_energy=uav_energy,
+            aoi_mean=new_aoi.mean(-1),
+            uploaded=uploaded,
+            clipped=clipped,
+            reward=reward[..., None],
+            done=truncated.clone(),
+            truncated=truncated,
+            terminated=torch.zeros_like(truncated),
+            batch_size=shape,
+            device=dev,
+        )
 
     def position_of(self, scheduled: torch.Tensor) -> torch.Tensor:
         """Horizontal position (..., 2), m, of the device indexed by ``scheduled`` (...)."""
@@ -245,8 +268,9 @@ class RISUAVEnv(EnvBase):
         n, m = cfg.n_devices, cfg.n_elements
         uav = channels.with_height(position, cfg.h_u)
         devices = channels.with_height(self.device_positions, 0.0)
-        h_direct = channels.direct_channel(channels.distance(uav[..., None, :], devices),
-                                           channels.complex_normal((*shape, n), gen, dev), cfg)
+        h_direct = channels.direct_channel(
+            channels.distance(uav[..., None, :], devices), channels.complex_normal((*shape, n), gen, dev), cfg
+        )
         serving = self._serving.expand(*shape, n).gather(-1, scheduled[..., None]).squeeze(-1)  # (...)
         h_ur = channels.uav_ris_channel(uav, self.ris_positions[serving], cfg)  # (..., M)
         los = self._ris_los.expand(*shape, *self._ris_los.shape[-3:])
@@ -255,14 +279,16 @@ class RISUAVEnv(EnvBase):
         scale = scale.gather(-2, serving[..., None, None].expand(*shape, 1, n)).squeeze(-2)  # (..., N)
 
         pick = scheduled[..., None]
-        h_rd = los.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2) \
-            + scale.gather(-1, pick) * channels.complex_normal((*shape, m), gen, dev)
+        h_rd = los.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2) + scale.gather(
+            -1, pick
+        ) * channels.complex_normal((*shape, m), gen, dev)
         cascade = h_rd * h_ur  # c_m = h_RD[m] h_UR[m] of the scheduled device (Eq. 7), (..., M)
         h_direct_scheduled = h_direct.gather(-1, pick).squeeze(-1)
         reflection = phases.configure(cfg.phase, h_direct_scheduled, cascade, cfg.bits, cfg.ao_iters, gen)
 
         weights = h_ur * reflection  # h_UR[m] phi_m
         reflected = (los @ weights[..., :, None]).squeeze(-1) + scale * torch.linalg.vector_norm(
-            weights, dim=-1, keepdim=True) * channels.complex_normal((*shape, n), gen, dev)
+            weights, dim=-1, keepdim=True
+        ) * channels.complex_normal((*shape, n), gen, dev)
         reflected = reflected.scatter(-1, pick, (cascade * reflection).sum(-1, keepdim=True))
         return (h_direct + reflected).abs().square()

@@ -1,8 +1,8 @@
 """TensorDict modules of P-DQN, MP-DQN and P-DDPG for hybrid (discrete + parameter) actions."""
 
 from .exploration import HybridEGreedyModule
-from .factory import make_pddpg_modules, make_pdqn_modules, PDDPGModules, PDQNModules
-from .layout import from_unit, hybrid_action_spec, HybridActionLayout, param_bounds, to_unit
+from .factory import PDDPGModules, PDQNModules, make_pddpg_modules, make_pdqn_modules
+from .layout import HybridActionLayout, from_unit, hybrid_action_spec, param_bounds, to_unit
 from .networks import (
     Argmax,
     BoundedMLP,

@@ -7,7 +7,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from tensordict.utils import NestedKey, unravel_key
 from torchrl.data import TensorSpec
-from torchrl.envs.utils import exploration_type, ExplorationType
+from torchrl.envs.utils import ExplorationType, exploration_type
 
 from .layout import hybrid_action_spec, param_bounds
 
@@ -17,11 +17,11 @@ class HybridEGreedyModule(TensorDictModuleBase):
 
     A random action draws the discrete index uniformly in [0, K) and, if ``random_params``,
     every parameter uniformly in its [low, high] (else it keeps the actor's parameters, which
-    then carry every block's proposal to the randomly chosen one). The other actions keep their discrete choice and, if ``param_noise_std`` > 0,
-    get Gaussian noise on the parameters (standard deviation in units of the half range, then
-    clipped to the bounds). Epsilon decays linearly from ``eps_init`` to ``eps_end`` over
-    ``annealing_num_steps`` calls of `step`. Acts only under ``ExplorationType.RANDOM``
-    (TorchRL's default), like ``EGreedyModule``.
+    then carry every block's proposal to the randomly chosen one). The other actions keep their
+    discrete choice and, if ``param_noise_std`` > 0, get Gaussian noise on the parameters
+    (standard deviation in units of the half range, then clipped to the bounds). Epsilon decays
+    linearly from ``eps_init`` to ``eps_end`` over ``annealing_num_steps`` calls of `step`. Acts
+    only under ``ExplorationType.RANDOM`` (TorchRL's default), like ``EGreedyModule``.
 
     Args:
         spec: the hybrid action spec (``env.action_spec`` or its ``"action"`` entry).

@@ -99,7 +99,12 @@ def make_pdqn_modules(
     params_key = unravel_key((action_key, "params"))
     actor = TensorDictModule(
         BoundedMLP(
-            state_size, layout.low, layout.high, actor_hidden_sizes, activation, actor_init_std,
+            state_size,
+            layout.low,
+            layout.high,
+            actor_hidden_sizes,
+            activation,
+            actor_init_std,
             actor_init_params,
         ),
         in_keys=[observation_key],
@@ -111,9 +116,7 @@ def make_pdqn_modules(
         in_keys=[observation_key, params_key],
         out_keys=[action_value_key],
     )
-    greedy = TensorDictModule(
-        Argmax(), in_keys=[action_value_key], out_keys=[unravel_key((action_key, "discrete"))]
-    )
+    greedy = TensorDictModule(Argmax(), in_keys=[action_value_key], out_keys=[unravel_key((action_key, "discrete"))])
     return PDQNModules(actor, critic, TensorDictSequential(actor, critic, greedy), layout)
 
 
@@ -153,13 +156,9 @@ def make_pddpg_modules(
         out_keys=[scores_key, params_key],
     )
     critic = TensorDictModule(
-        StateActionQNet(
-            state_size, layout, hidden_sizes=critic_hidden_sizes, activation=activation
-        ),
+        StateActionQNet(state_size, layout, hidden_sizes=critic_hidden_sizes, activation=activation),
         in_keys=[observation_key, scores_key, params_key],
         out_keys=[state_action_value_key],
     )
-    greedy = TensorDictModule(
-        Argmax(), in_keys=[scores_key], out_keys=[unravel_key((action_key, "discrete"))]
-    )
+    greedy = TensorDictModule(Argmax(), in_keys=[scores_key], out_keys=[unravel_key((action_key, "discrete"))])
     return PDDPGModules(actor, critic, TensorDictSequential(actor, greedy), layout)

@@ -113,14 +113,10 @@ class HybridActionLayout:
                 f"got {len(param_sizes)}: {param_sizes}."
             )
         if min(param_sizes) < 0 or sum(param_sizes) != num_params:
-            raise ValueError(
-                f"param_sizes must be non-negative and sum to P={num_params}, got {param_sizes}."
-            )
+            raise ValueError(f"param_sizes must be non-negative and sum to P={num_params}, got {param_sizes}.")
         return cls(param_sizes, *param_bounds(spec))
 
     def block_mask(self) -> torch.Tensor:
         """Boolean (K, P) mask; row k is True on block k."""
-        owner = torch.repeat_interleave(
-            torch.arange(self.num_actions), torch.tensor(self.param_sizes)
-        )
+        owner = torch.repeat_interleave(torch.arange(self.num_actions), torch.tensor(self.param_sizes))
         return owner == torch.arange(self.num_actions).unsqueeze(-1)

@@ -65,11 +65,15 @@ class PDDPGActorNet(BoundedMLP):
 
     def __init__(self, in_features: int, layout: HybridActionLayout, init_params=None, **kwargs):
         ones = torch.ones(layout.num_actions)
-        init_output = None if init_params is None else torch.cat(
-            [0 * ones, torch.as_tensor(init_params, dtype=ones.dtype)])
+        init_output = (
+            None if init_params is None else torch.cat([0 * ones, torch.as_tensor(init_params, dtype=ones.dtype)])
+        )
         super().__init__(
-            in_features, torch.cat([-ones, layout.low]), torch.cat([ones, layout.high]),
-            init_output=init_output, **kwargs
+            in_features,
+            torch.cat([-ones, layout.low]),
+            torch.cat([ones, layout.high]),
+            init_output=init_output,
+            **kwargs,
         )
         self.num_actions = layout.num_actions
 
@@ -135,9 +139,7 @@ class StateActionQNet(nn.Module):
         self.register_buffer("low", layout.low.clone())
         self.register_buffer("high", layout.high.clone())
 
-    def forward(
-        self, observation: torch.Tensor, scores: torch.Tensor, params: torch.Tensor
-    ) -> torch.Tensor:
+    def forward(self, observation: torch.Tensor, scores: torch.Tensor, params: torch.Tensor) -> torch.Tensor:
         """Q value (..., 1) of the state, the K scores and the P parameters."""
         unit = to_unit(params, self.low, self.high)
         return self.net(torch.cat([observation, scores, unit], -1))

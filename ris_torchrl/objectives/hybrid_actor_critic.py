@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import torch
 from tensordict import TensorDict, TensorDictBase, TensorDictParams
-from tensordict.nn import dispatch, TensorDictModule
+from tensordict.nn import TensorDictModule, dispatch
 from tensordict.utils import NestedKey, unravel_key
 from torchrl.objectives.common import LossModule
-from torchrl.objectives.utils import dispatch_value_estimator, distance_loss, ValueEstimators
+from torchrl.objectives.utils import ValueEstimators, dispatch_value_estimator, distance_loss
 
 from .inverting_gradients import invert_gradients
 
@@ -82,17 +82,12 @@ class HybridActorCriticLoss(LossModule):
                 )
             self.register_buffer("action_low", bounds[0].detach().clone())
             self.register_buffer("action_high", bounds[1].detach().clone())
-        self.register_buffer("trained_params", None if trained_params is None
-                             else torch.as_tensor(trained_params, dtype=torch.bool))
-        self.convert_to_functional(
-            actor_network, "actor_network", create_target_params=delay_actor
+        self.register_buffer(
+            "trained_params", None if trained_params is None else torch.as_tensor(trained_params, dtype=torch.bool)
         )
-        self.convert_to_functional(
-            critic_network, "critic_network", create_target_params=delay_critic
-        )
-        self.critic_exclusive_keys = [
-            key for key in critic_network.in_keys if key not in actor_network.out_keys
-        ]
+        self.convert_to_functional(actor_network, "actor_network", create_target_params=delay_actor)
+        self.convert_to_functional(critic_network, "critic_network", create_target_params=delay_critic)
+        self.critic_exclusive_keys = [key for key in critic_network.in_keys if key not in actor_network.out_keys]
 
     # --- what the subclasses define -------------------------------------------------------
     @property
@@ -183,9 +178,7 @@ class HybridActorCriticLoss(LossModule):
         pred_value = self._chosen_value(td_copy.get(self._critic_value_key), tensordict)
         with torch.no_grad():
             next_value = self._next_state_value(tensordict).unsqueeze(-1)
-            target_value = self.value_estimator.value_estimate(
-                tensordict, next_value=next_value
-            ).squeeze(-1)
+            target_value = self.value_estimator.value_estimate(tensordict, next_value=next_value).squeeze(-1)
         td_error = (pred_value - target_value).detach().abs()
         tensordict.set(self.tensor_keys.priority, td_error, inplace=True)
         loss = distance_loss(pred_value, target_value, loss_function=self.loss_function)
@@ -200,9 +193,7 @@ class HybridActorCriticLoss(LossModule):
     def loss_actor(self, tensordict: TensorDictBase) -> torch.Tensor:
         """Minus the actor's objective through a frozen critic; gradients reach the actor only."""
         weights = self._maybe_get_priority_weight(tensordict)
-        td_copy = tensordict.select(
-            *self.actor_network.in_keys, *self.critic_exclusive_keys, strict=False
-        ).detach()
+        td_copy = tensordict.select(*self.actor_network.in_keys, *self.critic_exclusive_keys, strict=False).detach()
         with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
             self.actor_network(td_copy)
         actions = [td_copy.get(key) for key in self.actor_network.out_keys]
@@ -236,15 +227,9 @@ class HybridActorCriticLoss(LossModule):
 
     def _next_state_value(self, tensordict: TensorDictBase) -> torch.Tensor:
         """Greedy value of the next state under the target actor and critic."""
-        next_td = tensordict.get("next").select(
-            *self.actor_network.in_keys, *self.critic_exclusive_keys, strict=False
-        )
-        with self.target_actor_network_params.to_module(
-            self.actor_network, preserve_module_state=False
-        ):
+        next_td = tensordict.get("next").select(*self.actor_network.in_keys, *self.critic_exclusive_keys, strict=False)
+        with self.target_actor_network_params.to_module(self.actor_network, preserve_module_state=False):
             self.actor_network(next_td)
-        with self.target_critic_network_params.to_module(
-            self.critic_network, preserve_module_state=False
-        ):
+        with self.target_critic_network_params.to_module(self.critic_network, preserve_module_state=False):
             self.critic_network(next_td)
         return self._greedy_value(next_td.get(self._critic_value_key))

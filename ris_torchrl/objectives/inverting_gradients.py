@@ -5,9 +5,7 @@ from __future__ import annotations
 import torch
 
 
-def invert_gradients(
-    ascent: torch.Tensor, action: torch.Tensor, low: torch.Tensor, high: torch.Tensor
-) -> torch.Tensor:
+def invert_gradients(ascent: torch.Tensor, action: torch.Tensor, low: torch.Tensor, high: torch.Tensor) -> torch.Tensor:
     """Scales an ascent direction by the room left towards the bound it points to.
 
     An entry pushing ``action`` up is multiplied by (high - action) / (high - low), one pushing

@@ -1,4 +1,4 @@
-"""Non-learning policies: Random, Fixed and Greedy (spec section 5)."""
+"""Non-learning policies: Random, Fixed and Greedy (the paper's baselines, section V, and Greedy)."""
 
 from .heuristics import FixedPolicy, GreedyPolicy, RandomPolicy, TowardDeviceRule
 

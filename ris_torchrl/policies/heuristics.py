@@ -1,4 +1,4 @@
-"""Non-learning policies of the RIS-UAV system (spec section 5), batched TensorDict modules.
+"""Non-learning policies of the RIS-UAV system (the paper's Random and Fixed, and Greedy), batched TensorDict modules.
 
 Each reads the raw state keys of `RISUAVEnv` and writes the full hybrid
 action ``("action", "discrete")`` and ``("action", "params")``. The parameters of the
@@ -21,8 +21,9 @@ from ..envs.ris_uav import PARAMS_PER_DEVICE, RISUAVEnv
 ACTION_KEYS = [("action", "discrete"), ("action", "params")]
 
 
-def upload_time(cfg, device_positions: torch.Tensor, ris_positions: torch.Tensor, position: torch.Tensor,
-                margin: float) -> torch.Tensor:
+def upload_time(
+    cfg, device_positions: torch.Tensor, ris_positions: torch.Tensor, position: torch.Tensor, margin: float
+) -> torch.Tensor:
     """tau_n (..., P, N), s, each device at ``device_positions`` (..., N, 2) needs to upload
     ``margin`` Z_min bits to a UAV at each of the points ``position`` (..., P, 2), from the mean
     channel (path loss only, RIS phases aligned)."""
@@ -58,8 +59,9 @@ class _HeuristicPolicy(TensorDictModuleBase):
         block_move = self.env.block_move_of(scheduled, tensordict["uav_position"], move)
         block = torch.cat([block_move, delta[..., None]], -1)
         params = torch.zeros(*scheduled.shape, n, PARAMS_PER_DEVICE, device=move.device)
-        params.scatter_(-2, scheduled[..., None, None].expand(*scheduled.shape, 1, PARAMS_PER_DEVICE),
-                        block[..., None, :])
+        params.scatter_(
+            -2, scheduled[..., None, None].expand(*scheduled.shape, 1, PARAMS_PER_DEVICE), block[..., None, :]
+        )
         tensordict["action", "discrete"] = scheduled
         tensordict["action", "params"] = params.flatten(-2)
         return tensordict

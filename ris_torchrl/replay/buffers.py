@@ -8,7 +8,6 @@ from torchrl.data import (
     TensorDictPrioritizedReplayBuffer,
     TensorDictReplayBuffer,
 )
-from torchrl.data.replay_buffers.samplers import PrioritizedSampler
 
 
 def make_replay_buffer(
@@ -29,7 +28,7 @@ def make_replay_buffer(
     priority p_i = |delta_i| + eps (Eq. 31; the losses write |delta| under ``priority_key``),
     is drawn with probability p_i^alpha / sum_j p_j^alpha (Eq. 32) and carries the importance
     weight ``priority_weight`` = (N P(i))^-beta / max_j (N P(j))^-beta (Eq. 33). New transitions
-    get the largest priority seen so far. Anneal beta to 1 with `BetaAnnealer`.
+    get the largest priority seen so far; `ris_torchrl.learner.Learner` anneals beta to 1.
     Otherwise it samples uniformly. Both store tensordicts in a ``LazyTensorStorage`` on
     ``device``. Pass a seeded ``generator`` for reproducible sampling: without one the
     prioritised sampler draws from numpy's global generator on CPU.
@@ -40,9 +39,7 @@ def make_replay_buffer(
     if not prioritized:
         return TensorDictReplayBuffer(storage=storage, batch_size=batch_size, generator=generator)
     if alpha < 0 or not 0 <= beta <= 1 or eps <= 0:
-        raise ValueError(
-            f"need alpha >= 0, 0 <= beta <= 1 and eps > 0, got {alpha=}, {beta=}, {eps=}."
-        )
+        raise ValueError(f"need alpha >= 0, 0 <= beta <= 1 and eps > 0, got {alpha=}, {beta=}, {eps=}.")
     return TensorDictPrioritizedReplayBuffer(
         alpha=alpha,
         beta=beta,
@@ -52,42 +49,3 @@ def make_replay_buffer(
         batch_size=batch_size,
         generator=generator,
     )
-
-
-class BetaAnnealer:
-    """Anneals a prioritised buffer's importance-sampling exponent linearly to ``beta_end``.
-
-    ``step(n)`` advances n steps; after ``total_steps`` steps beta stays at ``beta_end`` (1 by
-    default, the unbiased correction). ``beta_init`` defaults to the buffer's current beta.
-    """
-
-    def __init__(
-        self,
-        buffer: TensorDictReplayBuffer,
-        total_steps: int,
-        beta_init: float | None = None,
-        beta_end: float = 1.0,
-    ):
-        if not isinstance(buffer.sampler, PrioritizedSampler):
-            raise ValueError(
-                "BetaAnnealer needs a prioritised buffer (make_replay_buffer(prioritized=True))."
-            )
-        if total_steps < 1:
-            raise ValueError(f"total_steps must be >= 1, got {total_steps}.")
-        self.sampler = buffer.sampler
-        self.beta_init = self.sampler.beta if beta_init is None else beta_init
-        self.beta_end = beta_end
-        self.total_steps = total_steps
-        self.steps = 0
-        self.sampler.beta = self.beta_init
-
-    @property
-    def beta(self) -> float:
-        return self.sampler.beta
-
-    def step(self, steps: int = 1) -> float:
-        """Advances the schedule and returns the new beta."""
-        self.steps = min(self.steps + steps, self.total_steps)
-        fraction = self.steps / self.total_steps
-        self.sampler.beta = self.beta_init + fraction * (self.beta_end - self.beta_init)
-        return self.sampler.beta

@@ -17,12 +17,11 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from . import figures
 from .runs import Run, collect, expected_runs, sweep_config
-from .stats import summarize, t_quantile
+from .stats import summarize
 from .tables import group_runs, results_table, trajectory_table, write_distances, write_tables
 
-__all__ = ["Run", "collect", "expected_runs", "main", "report", "summarize", "t_quantile"]
+__all__ = ["Run", "collect", "expected_runs", "main", "report", "summarize"]
 
 
 def sweep_order(expected: list[dict[str, str]], keys: list[str]) -> dict[str, list[str]]:
@@ -40,6 +39,8 @@ def sweep_order(expected: list[dict[str, str]], keys: list[str]) -> dict[str, li
 
 def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
     """Write ``results.csv``, ``results.md`` and the figures of the sweeps into ``out``; returns the table rows."""
+    from . import figures  # matplotlib and torch, imported on use: ``ris-report --help`` stays instant
+
     settings = OmegaConf.to_container(sweep_config(sweep_dirs[0]).get("report") or {})
     series = settings.get("series", "algo.name")
     series = [series] if isinstance(series, str) else list(series)
@@ -65,8 +66,7 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
             elif figure == "convergence":
                 figures.convergence(group_runs(runs, series, hints), series, out)
             else:
-                raise ValueError(f"report.figures has {figure!r}: allowed bars, sweep, convergence, "
-                                 "trajectory, pareto")
+                raise ValueError(f"report.figures has {figure!r}: allowed bars, sweep, convergence, trajectory, pareto")
     return rows
 
 
@@ -76,6 +76,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("sweeps", nargs="+", type=Path, help="sweep directories (each holds multirun.yaml)")
     parser.add_argument("--out", type=Path, default=None, help="output directory (default: <first sweep>/report)")
     args = parser.parse_args(argv)
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, no display
     out = args.out or args.sweeps[0] / "report"
     try:
         report(args.sweeps, out)

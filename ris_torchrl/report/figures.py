@@ -8,16 +8,18 @@ import matplotlib.pyplot as plt
 import numpy as np
 import torch
 
-from ..envs import RISUAVEnv
+from ..envs import SystemConfig, device_layout
 from ..plotting import plot_trajectories, save_figure
-from ..train import system_config
 from .runs import Run
 from .stats import summarize
 from .tables import format_value
 
 PANELS = {"aoi": "average AoI (slots)", "energy_per_slot": "UAV energy per slot (J)"}
-CURVES = {"eval_return": "evaluation return", "eval_aoi": "evaluation average AoI (slots)",
-          "eval_energy_per_slot": "evaluation UAV energy per slot (J)"}
+CURVES = {
+    "eval_return": "evaluation return",
+    "eval_aoi": "evaluation average AoI (slots)",
+    "eval_energy_per_slot": "evaluation UAV energy per slot (J)",
+}
 
 
 def _label(keys: list[str], values: tuple, among: list[tuple] | None = None) -> str:
@@ -54,9 +56,15 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
             at = {_label([x], (row[x],)): row for row in members}
             positions = [i + (k - (len(series) - 1) / 2) * width for i, c in enumerate(categories) if c in at]
             chosen = [at[c] for c in categories if c in at]
-            ax.bar(positions, [r[f"{metric}_mean"] for r in chosen], width,
-                   yerr=_ci([r[f"{metric}_ci95"] for r in chosen]), capsize=3,
-                   label=name if len(series) > 1 else None, color=None if len(series) > 1 else "tab:blue")
+            ax.bar(
+                positions,
+                [r[f"{metric}_mean"] for r in chosen],
+                width,
+                yerr=_ci([r[f"{metric}_ci95"] for r in chosen]),
+                capsize=3,
+                label=name if len(series) > 1 else None,
+                color=None if len(series) > 1 else "tab:blue",
+            )
         ax.set_xticks(range(len(categories)), categories, rotation=30, ha="right")
         ax.set(ylabel=label, xlabel=x)
         ax.grid(axis="y", alpha=0.3)
@@ -65,8 +73,7 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
     return save_figure(fig, out / "bars.png", pdf=True)
 
 
-def sweep(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | None = None,
-          logx: bool = False) -> Path:
+def sweep(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | None = None, logx: bool = False) -> Path:
     """AoI and energy against ``x``, one line per series, 95 % CI bands."""
     series = _series(rows, [k for k in keys if k != x])
     fig, axes = plt.subplots(1, len(PANELS), figsize=(10, 3.8))
@@ -96,8 +103,10 @@ def convergence(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> P
             continue
         drawn = True
         for ax, (column, label) in zip(axes, CURVES.items()):
-            stats = [summarize([next(r[column] for r in curve if r["generation"] == g) for curve in curves])
-                     for g in generations]
+            stats = [
+                summarize([next(r[column] for r in curve if r["generation"] == g) for curve in curves])
+                for g in generations
+            ]
             mean = np.array([s["mean"] for s in stats])
             ci = _ci([s["ci95"] for s in stats])
             ax.plot(generations, mean, "-", lw=1.4, label=_label(keys, group, list(groups)))
@@ -118,10 +127,16 @@ def trajectory(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> Pa
         path, done = min(members, key=lambda r: r.config.seed).trajectory()
         name = _label(keys, group, list(groups))
         paths[name], uploads[name] = torch.tensor(path), torch.tensor(done)
-    first = next(iter(groups.values()))[0]
-    env = RISUAVEnv(system_config(first.config), batch_size=(1,))
-    return plot_trajectories(paths, env.device_positions[0], env.config, out / "trajectory.png",
-                             title="evaluation episode 0 (dots: uploads)", uploads=uploads, pdf=True)
+    config = SystemConfig.from_config(next(iter(groups.values()))[0].config.env)
+    return plot_trajectories(
+        paths,
+        device_layout(config),
+        config,
+        out / "trajectory.png",
+        title="evaluation episode 0 (dots: uploads)",
+        uploads=uploads,
+        pdf=True,
+    )
 
 
 def pareto(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
@@ -132,8 +147,16 @@ def pareto(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
         members = sorted(members, key=lambda r: r[x])
         energy = [r["energy_per_slot_mean"] for r in members]
         aoi = [r["aoi_mean"] for r in members]
-        ax.errorbar(energy, aoi, xerr=_ci([r["energy_per_slot_ci95"] for r in members]),
-                    yerr=_ci([r["aoi_ci95"] for r in members]), fmt="o-", ms=4, capsize=2, label=name)
+        ax.errorbar(
+            energy,
+            aoi,
+            xerr=_ci([r["energy_per_slot_ci95"] for r in members]),
+            yerr=_ci([r["aoi_ci95"] for r in members]),
+            fmt="o-",
+            ms=4,
+            capsize=2,
+            label=name,
+        )
         if len({(round(e, 6), round(a, 6)) for e, a in zip(energy, aoi)}) > 1:
             for r, e, a in zip(members, energy, aoi):
                 ax.annotate(f"{r[x]:g}", (e, a), textcoords="offset points", xytext=(4, 4), fontsize=7)

@@ -81,8 +81,15 @@ def finished_runs(sweep_dir: Path) -> list[Run]:
         if not overrides_file.is_file():  # e.g. ris-eval's <run>/eval
             continue
         overrides = {k: v[0] for k, v in _parse(list(OmegaConf.load(overrides_file))).items()}
-        runs.append(Run(directory, overrides, OmegaConf.load(directory / "config.yaml"),
-                        json.loads(summary.read_text()), _read_metrics(directory / "metrics.csv")))
+        runs.append(
+            Run(
+                directory,
+                overrides,
+                OmegaConf.load(directory / "config.yaml"),
+                json.loads(summary.read_text()),
+                _read_metrics(directory / "metrics.csv"),
+            )
+        )
     return runs
 
 
@@ -95,7 +102,8 @@ def collect(sweep_dirs: list[Path]) -> tuple[list[Run], list[dict[str, str]], li
         expected = expected_runs(sweep_dir)
         asked += expected
         finished = [run.overrides for run in done]
-        missing += [run for run in expected
-                    if not any(all(other.get(k) == v for k, v in run.items()) for other in finished)]
+        missing += [
+            run for run in expected if not any(all(other.get(k) == v for k, v in run.items()) for other in finished)
+        ]
         runs += done
     return runs, missing, asked

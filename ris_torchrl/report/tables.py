@@ -9,8 +9,12 @@ from pathlib import Path
 from .runs import Run
 from .stats import summarize
 
-METRICS = {"aoi": ("average AoI (slots)", 2), "energy_per_slot": ("UAV energy per slot (J)", 1),
-           "upload_rate": ("upload rate", 3), "return": ("return", 0)}
+METRICS = {
+    "aoi": ("average AoI (slots)", 2),
+    "energy_per_slot": ("UAV energy per slot (J)", 1),
+    "upload_rate": ("upload rate", 3),
+    "return": ("return", 0),
+}
 
 
 def _sort_key(value, hints: list[str]):
@@ -53,8 +57,14 @@ def trajectory_table(groups: dict[tuple, list[Run]], keys: list[str], ris_positi
             path, _ = run.trajectory()
             per_run.append(sum(min(math.dist(p, ris[:2]) for ris in ris_positions) for p in path) / len(path))
         stats = summarize(per_run)
-        rows.append({**dict(zip(keys, group)), "n": stats["n"], "ris_distance_mean": stats["mean"],
-                     "ris_distance_ci95": stats["ci95"]})
+        rows.append(
+            {
+                **dict(zip(keys, group)),
+                "n": stats["n"],
+                "ris_distance_mean": stats["mean"],
+                "ris_distance_ci95": stats["ci95"],
+            }
+        )
     return rows
 
 
@@ -64,16 +74,16 @@ def format_value(value) -> str:
 
 
 def _markdown(header: list[str], rows: list[list[str]]) -> list[str]:
-    return ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)] + \
-        ["| " + " | ".join(cells) + " |" for cells in rows]
+    return ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)] + [
+        "| " + " | ".join(cells) + " |" for cells in rows
+    ]
 
 
 def _cell(mean: float, ci: float, digits: int) -> str:
     return f"{mean:.{digits}f}" if math.isnan(ci) else f"{mean:.{digits}f} ± {ci:.{digits}f}"
 
 
-def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]], asked: int,
-                 out: Path) -> None:
+def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]], asked: int, out: Path) -> None:
     """``results.csv`` (all numbers) and ``results.md`` (mean ± 95 % CI, then the missing runs)."""
     out.mkdir(parents=True, exist_ok=True)
     with (out / "results.csv").open("w", newline="") as stream:
@@ -81,11 +91,19 @@ def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]
         writer.writeheader()
         writer.writerows(rows)
     header = keys + ["seeds"] + [label for label, _ in METRICS.values()]
-    lines = _markdown(header, [[format_value(row[key]) for key in keys] + [str(row["n"])]
-                               + [_cell(row[f"{m}_mean"], row[f"{m}_ci95"], digits) for m, (_, digits) in METRICS.items()]
-                               for row in rows])
-    lines += ["", f"Mean ± 95 % confidence half-width across seeds (Student t); "
-                  f"{asked - len(missing)} of {asked} runs finished."]
+    lines = _markdown(
+        header,
+        [
+            [format_value(row[key]) for key in keys]
+            + [str(row["n"])]
+            + [_cell(row[f"{m}_mean"], row[f"{m}_ci95"], digits) for m, (_, digits) in METRICS.items()]
+            for row in rows
+        ],
+    )
+    lines += [
+        "",
+        f"Mean ± 95 % confidence half-width across seeds (Student t); {asked - len(missing)} of {asked} runs finished.",
+    ]
     if missing:
         lines += ["", "Missing runs:", ""]
         lines += ["- " + " ".join(f"{k}={v}" for k, v in run.items()) for run in missing]
@@ -94,7 +112,12 @@ def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]
 
 def write_distances(rows: list[dict], keys: list[str], out: Path) -> None:
     """``trajectory.md``: the UAV's mean distance to the nearest RIS per group (mean ± 95 % CI)."""
-    lines = _markdown(keys + ["seeds", "mean distance to the RIS (m)"],
-                      [[format_value(row[k]) for k in keys]
-                       + [str(row["n"]), _cell(row["ris_distance_mean"], row["ris_distance_ci95"], 1)] for row in rows])
+    lines = _markdown(
+        keys + ["seeds", "mean distance to the RIS (m)"],
+        [
+            [format_value(row[k]) for k in keys]
+            + [str(row["n"]), _cell(row["ris_distance_mean"], row["ris_distance_ci95"], 1)]
+            for row in rows
+        ],
+    )
     (out / "trajectory.md").write_text("\n".join(lines) + "\n")
