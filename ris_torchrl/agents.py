@@ -61,6 +61,7 @@ def trained_params(algo: DictConfig, env) -> torch.Tensor | None:
 def build_modules(algo: DictConfig, env, actor_init_std: float = 1e-4):
     """P-DQN / MP-DQN or P-DDPG modules for ``env``'s specs with the method's network sizes."""
     sizes = dict(
+        param_sizes=env.param_sizes,
         actor_hidden_sizes=list(algo.hidden_sizes),
         critic_hidden_sizes=list(algo.hidden_sizes),
         actor_init_std=actor_init_std,

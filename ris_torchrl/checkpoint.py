@@ -1,4 +1,8 @@
-"""Atomic checkpoints that load with ``torch.load(weights_only=True)``."""
+"""Atomic checkpoints that load with ``torch.load(weights_only=True)``.
+
+Kept beside ``torchrl.checkpoint``: a run's state is one file (``checkpoint.pt``) replaced
+atomically, where ``Checkpoint`` writes a directory of per-component payloads; the process RNGs
+come from TorchRL's ``GlobalRNGState``."""
 
 from __future__ import annotations
 

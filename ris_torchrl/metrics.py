@@ -11,7 +11,8 @@ from tensordict import TensorDictBase
 def episode_metrics(rollout: TensorDictBase) -> dict[str, float]:
     """Mean and standard deviation over episodes of: average AoI (1/T sum_t A[t], i.e. f1 / T),
     average UAV energy per slot (J), total UAV energy (J, f2), upload success rate (uploads per
-    slot), clipped moves per episode, and the return."""
+    slot), clipped moves per episode, and the return (the rollout holds whole episodes, so the
+    return is their reward sum; a ``RewardSum`` transform would give the same number)."""
     nxt = rollout["next"]
     per_episode = {
         "aoi": nxt["aoi_mean"].mean(-1),

@@ -14,6 +14,7 @@ import argparse
 import copy
 import csv
 import json
+import random
 import signal
 import sys
 import threading
@@ -22,11 +23,13 @@ from pathlib import Path
 
 import hydra
 import matplotlib
+import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict
 from tensordict.nn import TensorDictSequential
+from torchrl.checkpoint import GlobalRNGState
 from torchrl.collectors import Collector
 from torchrl.record.loggers import get_logger
 from tqdm import tqdm
@@ -82,6 +85,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     run_dir.mkdir(parents=True, exist_ok=True)
     system, algo, trainer = SystemConfig.from_config(cfg.env), cfg.algo, cfg.trainer
     (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    random.seed(cfg.seed)  # every process RNG, though the run draws from its own generators
+    np.random.seed(cfg.seed)
     torch.manual_seed(cfg.seed)
 
     if algo.kind == "heuristic":
@@ -139,7 +144,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         if population:
             collector.load_state_dict(state["collector"])
         env.generator.set_state(state["env_generator"])
-        torch.set_rng_state(state["torch_rng"])
+        GlobalRNGState().load_state_dict(state["global_rng"])
         start, history = state["generation"], state["history"]
         selected = {
             **state["selection"],
@@ -171,7 +176,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
                 "selection": {"val_return": selected["val_return"], "generation": selected["generation"]},
                 "collector": collector.state_dict() if population else {},
                 "env_generator": env.generator.get_state(),
-                "torch_rng": torch.get_rng_state(),
+                "global_rng": GlobalRNGState().state_dict(),  # Python, NumPy and torch
             },
             run_dir / checkpoint.CHECKPOINT_NAME,
         )
@@ -309,7 +314,9 @@ def write_metrics(run_dir: Path, history: list[dict]) -> None:
 def make_logger(cfg: DictConfig, run_dir: Path):
     """A TorchRL logger: CSV (default), TensorBoard or W&B, writing under the run directory."""
     backend = cfg.logger.backend
-    kwargs = {"project": cfg.logger.project, "mode": cfg.logger.get("mode", "offline")} if backend == "wandb" else {}
+    kwargs = {}
+    if backend == "wandb":  # TorchRL hands only wandb_kwargs to wandb.init
+        kwargs["wandb_kwargs"] = {"project": cfg.logger.project, "mode": cfg.logger.get("mode", "offline")}
     return get_logger(backend, logger_name=str(run_dir / "logs"), experiment_name=cfg.algo.name, **kwargs)
 
 

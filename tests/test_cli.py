@@ -15,6 +15,7 @@ import importlib.util
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -35,6 +36,7 @@ ALGOS = LEARNERS + HEURISTICS
 POPULATION = {"ipdqn", "gapdqn", "mpdqn", "ipdqn_no_eh"}  # the methods with a GA population
 SMOKE = ["trainer=smoke", "trainer.progress=false"]
 RESUME_RUN = ["algo=ipdqn", *SMOKE, "trainer.generations=4", "seed=3"]
+EXTENDED = 7  # generations of the reference run resumed with a larger budget
 TIMEOUT = 420  # seconds for one command on a busy 2-core machine
 CONCURRENT = 5  # subprocesses at once
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -77,6 +79,8 @@ class Runs:
             )
         if kind == "eval":  # ris-eval of the finished run ``arg`` (a job name)
             return lambda: (self.get(arg), self.run([RIS_EVAL, self.root / arg]))[1]
+        if kind == "extend":  # a copy of the finished run ``arg``, resumed with a larger budget
+            return lambda: self.extended(arg)
         return {
             "reference": lambda: self.run([RIS_TRAIN, *RESUME_RUN, f"hydra.run.dir={self.root / 'reference'}"]),
             "interrupted": self.interrupted_then_resumed,
@@ -156,6 +160,12 @@ class Runs:
         result["resumed"] = self.run([RIS_TRAIN, f"resume={run_dir}", "trainer.progress=false"])
         return result
 
+    def extended(self, name: str) -> subprocess.CompletedProcess:
+        """The finished run ``name`` copied to ``extended``, resumed to EXTENDED generations."""
+        self.get(name)
+        shutil.copytree(self.root / name, self.root / "extended")
+        return self.run([RIS_TRAIN, f"resume={self.root / 'extended'}", f"trainer.generations={EXTENDED}", *SMOKE[1:]])
+
 
 # which runs each test needs, started together when the module's first test asks for them
 NEEDS = {
@@ -164,9 +174,10 @@ NEEDS = {
     "test_invalid_override_names_the_field": lambda params: ["bad_e_max"],
     "test_unknown_algo_fails": lambda params: ["unknown_algo"],
     "test_ris_eval_writes_eval_summary": lambda params: ["eval:reference"],
+    "test_resume_with_a_larger_budget_extends_the_run": lambda params: ["extend:reference"],
     "test_tensorboard_logger": lambda params: ["tensorboard"] if TENSORBOARD else [],
 }
-ORDER = ["interrupted", "reference", "eval:reference"]  # the chains first
+ORDER = ["interrupted", "reference", "eval:reference", "extend:reference"]  # the chains first
 
 
 @pytest.fixture(scope="module")
@@ -301,7 +312,7 @@ def test_every_algo_writes_its_run_directory(runs, algo):
     if learner:
         state = load_checkpoint(run_dir)  # the safe unpickler
         assert state["generation"] == GENERATIONS and len(state["history"]) == GENERATIONS
-        assert {"agent", "best_actor", "collector", "env_generator", "torch_rng"} <= set(state)
+        assert {"agent", "best_actor", "collector", "env_generator", "global_rng"} <= set(state)
         networks = state["agent"]["learner"]["loss"]
         assert networks and all(torch.is_tensor(v) for v in networks.values())
         assert all(torch.isfinite(v).all() for v in networks.values() if v.is_floating_point())
@@ -347,7 +358,8 @@ def test_resume_after_sigint_is_exact(runs):
     assert_tensors_equal(a["collector"], b["collector"], "collector")
     assert_tensors_equal(a["best_actor"], b["best_actor"], "best_actor")
     assert torch.equal(a["env_generator"], b["env_generator"])
-    assert torch.equal(a["torch_rng"], b["torch_rng"])
+    assert torch.equal(a["global_rng"]["torch_cpu"], b["global_rng"]["torch_cpu"])
+    assert torch.equal(a["global_rng"]["numpy"][1], b["global_rng"]["numpy"][1])
 
     rows_a, rows_b = read_metrics(runs.root / "reference"), read_metrics(run_dir)
     assert [row["generation"] for row in rows_b] == ["1", "2", "3", "4"]
@@ -358,6 +370,21 @@ def test_resume_after_sigint_is_exact(runs):
     summary_a = json.loads((runs.root / "reference" / "summary.json").read_text())
     summary_b = json.loads((run_dir / "summary.json").read_text())
     assert summary_a == summary_b
+
+
+def test_resume_with_a_larger_budget_extends_the_run(runs):
+    """resume=<run dir> trainer.generations=7 on a finished 4-generation run: it runs on, the
+    replay buffer grows past the old budget's capacity and the history continues."""
+    assert_ok(runs.get("extend:reference"))
+    before, after = load_checkpoint(runs.root / "reference"), load_checkpoint(runs.root / "extended")
+    assert after["generation"] == EXTENDED and len(after["history"]) == EXTENDED
+    rows = read_metrics(runs.root / "extended")
+    assert [int(row["generation"]) for row in rows] == list(range(1, EXTENDED + 1))
+    assert rows[:4] == read_metrics(runs.root / "reference")
+    stored_before = before["agent"]["learner"]["buffer"]["_storage"]["_len"]
+    stored_after = after["agent"]["learner"]["buffer"]["_storage"]["_len"]
+    assert stored_after == stored_before * EXTENDED // 4
+    assert json.loads((runs.root / "extended" / "summary.json").read_text())["algo"] == "ipdqn"
 
 
 # --- bad input ----------------------------------------------------------------------------------------

@@ -197,11 +197,16 @@ def test_delta_aoi_reward_and_charging_energy():
 
 
 def test_no_harvesting_forces_zero_charging():
-    env = hand_env([STRONG, STRONG], harvesting=False, e_init=0.5)
+    """delta = 0.8 asked, 0 applied: no charging energy, no harvest, and the upload window is the
+    whole slot, so the (corrected) upload spends t_d P_D = 1e-6 J, not (t_d - 0.8) P_D."""
+    env = hand_env([STRONG, STRONG], harvesting=False, e_init=1.0)
     out = act(env, env.reset(), device=1, delta=0.8)
     assert out["uav_energy"].item() == pytest.approx(float(propulsion_power(0.0, env.config)), rel=1e-6)
-    assert out["energy"][0].item() == pytest.approx(0.5e-6, rel=1e-6)
-    assert out["energy"][1].item() == pytest.approx(0.5e-6 - 1e-6 * 1.0, abs=1e-12) or not out["uploaded"]
+    assert out["energy"][0].item() == pytest.approx(1e-6, rel=1e-6)  # nothing harvested
+    assert out["uploaded"].item()
+    assert out["energy"][1].item() == pytest.approx(0.0, abs=1e-12)  # the whole slot's transmission
+    charging = hand_env([STRONG, STRONG], e_init=1.0)  # the same slot with harvesting: a 0.2 s window
+    assert act(charging, charging.reset(), device=1, delta=0.8)["energy"][1].item() == pytest.approx(8e-7, rel=1e-5)
 
 
 def test_whole_slot_charging_never_uploads():
@@ -243,9 +248,22 @@ def test_random_start_inside_area():
 
 
 def test_two_ris_nearest_serves():
-    cfg = SystemConfig(ris_positions=[[50.0, 50.0, 20.0], [350.0, 350.0, 20.0]], phase="optimal")
-    env = RISUAVEnv(cfg, batch_size=(16,), seed=0)
-    rollout = env.rollout(10)
+    """The RIS nearest the scheduled device serves the slot (Remark 1): with RIS a near device 0
+    and b near device 1, the scheduled device's gain is that of the system with its near RIS
+    alone (the same channel draws), not that of the system with the far one alone."""
+    a, b = [50.0, 50.0, 20.0], [350.0, 350.0, 20.0]
+    layout = dict(n_devices=2, device_positions=[[60.0, 40.0], [340.0, 330.0]], phase="optimal")
+
+    def gain(ris, scheduled):
+        env = RISUAVEnv(SystemConfig(ris_positions=ris, **layout), seed=0)
+        return env._gains(torch.tensor([200.0, 200.0]), torch.tensor(scheduled))[scheduled].item()
+
+    assert RISUAVEnv(SystemConfig(ris_positions=[a, b], **layout), seed=0)._serving.tolist() == [0, 1]
+    for scheduled, near, far in ((0, a, b), (1, b, a)):
+        both = gain([a, b], scheduled)
+        assert both == pytest.approx(gain([near], scheduled), rel=1e-6)
+        assert both != pytest.approx(gain([far], scheduled), rel=1e-2)
+    rollout = RISUAVEnv(SystemConfig(ris_positions=[a, b], phase="optimal"), batch_size=(16,), seed=0).rollout(10)
     assert torch.isfinite(rollout["next", "reward"]).all()
 
 

@@ -85,6 +85,16 @@ def test_multipass_q_k_ignores_other_blocks():
     assert not torch.allclose(new_values[:, 1], values[:, 1])
 
 
+def test_multipass_refuses_to_guess_the_blocks():
+    """Boxes of sizes (2, 1, 3) would split evenly into (2, 2, 2): the multi-pass critic needs
+    the sizes, so without them the factory says what to pass."""
+    observation_spec, action_spec = make_specs((2, 1, 3))
+    with pytest.raises(ValueError, match="param_sizes is required with multipass=True"):
+        make_pdqn_modules(observation_spec, action_spec, multipass=True, **SMALL)
+    modules = make_pdqn_modules(observation_spec, action_spec, multipass=True, param_sizes=(2, 1, 3), **SMALL)
+    assert modules.layout.param_sizes == (2, 1, 3)
+
+
 def test_joint_critic_q_k_sees_all_blocks():
     observation_spec, action_spec = make_specs((1, 2, 1))
     critic = make_pdqn_modules(observation_spec, action_spec, param_sizes=(1, 2, 1), **SMALL).critic.module

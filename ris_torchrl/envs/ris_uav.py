@@ -97,6 +97,11 @@ class RISUAVEnv(EnvBase):
         flag = lambda: Categorical(2, shape=(*shape, 1), dtype=torch.bool, device=dev)  # noqa: E731
         self.done_spec = Composite(done=flag(), terminated=flag(), truncated=flag(), shape=shape, device=dev)
 
+    @property
+    def param_sizes(self) -> tuple[int, ...]:
+        """The parameter block sizes (3, ..., 3) of the N devices, for the module factories."""
+        return (PARAMS_PER_DEVICE,) * self.config.n_devices
+
     @staticmethod
     def block_bounds(config: SystemConfig) -> tuple[torch.Tensor, torch.Tensor]:
         """(low, high) of one parameter block (a_x, a_y, delta): moves in [-a_max, a_max], or

@@ -21,7 +21,9 @@ class HybridEGreedyModule(TensorDictModuleBase):
     discrete choice and, if ``param_noise_std`` > 0, get Gaussian noise on the parameters
     (standard deviation in units of the half range, then clipped to the bounds). Epsilon decays
     linearly from ``eps_init`` to ``eps_end`` over ``annealing_num_steps`` calls of `step`. Acts
-    only under ``ExplorationType.RANDOM`` (TorchRL's default), like ``EGreedyModule``.
+    only under ``ExplorationType.RANDOM`` (TorchRL's default), like ``EGreedyModule``. (Our own
+    module: ``EGreedyModule`` redraws a whole action from ``spec.rand()``, not the discrete
+    index alone, and knows no P-DDPG scores.)
 
     Args:
         spec: the hybrid action spec (``env.action_spec`` or its ``"action"`` entry).

@@ -82,8 +82,9 @@ def make_pdqn_modules(
             dimension is the state size.
         action_spec: ``env.action_spec``, or the hybrid ``Composite(discrete, params)`` itself.
         multipass: use the multi-pass critic of MP-DQN instead of the joint P-DQN critic.
-        param_sizes: (p_1, ..., p_K); defaults to K equal blocks. Only the multi-pass critic
-            depends on it.
+        param_sizes: (p_1, ..., p_K), e.g. ``env.param_sizes`` of `HybridGymEnv` and
+            `RISUAVEnv`. Required with ``multipass=True`` (that critic zeroes all blocks but one);
+            otherwise it defaults to K equal blocks, which nothing then depends on.
         actor_hidden_sizes: hidden layers of the actor MLP (paper: [400, 200]).
         critic_hidden_sizes: hidden layers of the critic MLP (paper: [400, 200]).
         activation: activation class of both MLPs (paper: ReLU).
@@ -94,6 +95,11 @@ def make_pdqn_modules(
         action_key: root key of the hybrid action.
         action_value_key: tensordict key of the K values.
     """
+    if multipass and param_sizes is None:
+        raise ValueError(
+            "param_sizes is required with multipass=True: pass the block sizes (p_1, ..., p_K), "
+            "e.g. param_sizes=env.param_sizes (the multi-pass critic zeroes all blocks but one)"
+        )
     layout = HybridActionLayout.from_spec(action_spec, param_sizes, action_key)
     state_size = _observation_size(observation_spec, observation_key)
     params_key = unravel_key((action_key, "params"))

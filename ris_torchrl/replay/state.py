@@ -25,8 +25,25 @@ def buffer_state_dict(buffer: ReplayBuffer) -> dict:
 
 
 def load_buffer_state_dict(buffer: ReplayBuffer, state: dict) -> None:
-    """Restore a state written by `buffer_state_dict`."""
+    """Restore a state written by `buffer_state_dict`, into a buffer of the same or a larger
+    capacity (a resumed run with a larger budget): the stored transitions keep their slots and
+    priorities, and the next ones are written after them."""
     state = dict(state, _sampler=dict(state["_sampler"]))
+    capacity = buffer.storage.max_size
+    rows = state["_storage"]["_storage"]
+    saved = next(iter(rows.values())).shape[0] if rows else capacity
+    if saved > capacity:
+        raise ValueError(f"the replay state holds {saved} slots: allowed at most the buffer's capacity {capacity}")
+    if saved < capacity:
+        grow = capacity - saved
+        padded = copy.copy(rows)  # an OrderedDict whose _metadata holds each sub-tensordict's batch size
+        for key, value in rows.items():
+            padded[key] = torch.cat([value, value.new_zeros(grow, *value.shape[1:])])
+        padded._metadata = copy.deepcopy(getattr(rows, "_metadata", {}))
+        for meta in padded._metadata.values():
+            meta["batch_size"] = torch.Size([capacity, *meta["batch_size"][1:]])
+        state["_storage"] = dict(state["_storage"], _storage=padded)
+        state["_writer"] = dict(state["_writer"], _cursor=state["_storage"]["_len"] % capacity)
     sampler = state["_sampler"]
     for name in TREES:
         if name in sampler:

@@ -1,0 +1,33 @@
+"""ris-train's loggers: each backend gets its settings and writes under the run directory."""
+
+import pytest
+from omegaconf import OmegaConf
+
+from ris_torchrl.train import make_logger
+
+
+def config(backend, **settings):
+    return OmegaConf.create(
+        {"logger": {"backend": backend, "project": "ris-test", **settings}, "algo": {"name": "ipdqn"}}
+    )
+
+
+def test_wandb_logger_gets_project_and_mode(tmp_path, monkeypatch):
+    pytest.importorskip("wandb")
+    monkeypatch.setenv("WANDB_SILENT", "true")
+    logger = make_logger(config("wandb", mode="offline"), tmp_path)
+    try:
+        logger.log_metrics({"eval_aoi": 12.5}, step=1)
+        run = logger.experiment
+        assert run.project == "ris-test"
+        assert run.settings.mode == "offline"
+    finally:
+        logger.experiment.finish()
+    assert list((tmp_path / "logs").rglob("*.wandb")), "no W&B run file under the run directory"
+
+
+def test_csv_logger_writes_under_the_run_directory(tmp_path):
+    logger = make_logger(config("csv"), tmp_path)
+    logger.log_metrics({"eval_aoi": 12.5, "loss_value": 0.25}, step=3)
+    files = {path.name for path in (tmp_path / "logs").rglob("*.csv")}
+    assert {"eval_aoi.csv", "loss_value.csv"} <= files
