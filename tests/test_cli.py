@@ -48,7 +48,10 @@ SMOKE_CFG = OmegaConf.load(
 GENERATIONS, EVAL_EVERY = SMOKE_CFG.trainer.generations, SMOKE_CFG.trainer.eval_every
 SUMMARY_KEYS = [f"{name}{suffix}" for name in ("aoi", "energy_per_slot", "upload_rate") for suffix in ("", "_std")]
 
-pytestmark = pytest.mark.skipif(not RIS_TRAIN.exists(), reason=f"no ris-train next to {sys.executable}")
+pytestmark = [
+    pytest.mark.e2e,
+    pytest.mark.skipif(not RIS_TRAIN.exists(), reason=f"no ris-train next to {sys.executable}"),
+]
 
 
 class Runs:

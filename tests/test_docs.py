@@ -65,6 +65,7 @@ def test_every_tutorial_script_is_included_by_a_page():
         assert f'--8<-- "docs/tutorials/{script.name}"' in pages, f"no page includes {script.name}"
 
 
+@pytest.mark.e2e
 def test_train_cli(tmp_path):
     tutorial = load("train_cli.py")
     result = tutorial["main"](tmp_path / "run", generations=2, quick=True)
@@ -81,6 +82,7 @@ def test_train_cli(tmp_path):
     assert summary["aoi"] == pytest.approx(rows[-1]["eval_aoi"])
 
 
+@pytest.mark.e2e
 def test_custom_scenario(tmp_path):
     result = load("custom_scenario.py")["main"](tmp_path, quick=True)
     assert result["same"], (result["cli"], result["python"])  # the CLI and SystemConfig routes agree
@@ -108,6 +110,7 @@ def test_compose_pipeline():
     assert math.isfinite(result["summary"]["return"])
 
 
+@pytest.mark.e2e
 def test_reproduce(tmp_path):
     result = load("reproduce.py")["main"](tmp_path, experiment="smoke/phases", launcher="serial")
     assert result["figures"] == ["bars.png"]

@@ -54,6 +54,7 @@ def test_slurm_launcher_is_one_override_away():
     assert config["threads"] == 1 and config["trainer"]["generations"] == 25
 
 
+@pytest.mark.e2e
 @pytest.mark.parametrize("name", EXPERIMENTS)
 def test_smoke_experiment_end_to_end(name, tmp_path):
     """compare runs on its joblib launcher as shipped; the others in-process (the basic launcher)
