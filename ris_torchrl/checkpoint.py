@@ -1,4 +1,5 @@
-"""Atomic checkpoints that load with ``torch.load(weights_only=True)``.
+"""A run directory on disk: its atomic checkpoint (loads with ``torch.load(weights_only=True)``),
+its config, and the lock that keeps one ``ris-train`` process per directory.
 
 Kept beside ``torchrl.checkpoint``: a run's state is one file (``checkpoint.pt``) replaced
 atomically, where ``Checkpoint`` writes a directory of per-component payloads; the process RNGs
@@ -6,13 +7,30 @@ come from TorchRL's ``GlobalRNGState``."""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import torch
+from omegaconf import DictConfig, OmegaConf
 
 CHECKPOINT_NAME = "checkpoint.pt"
+CONFIG_NAME = "config.yaml"
+LOCK_NAME = ".lock"
+CHECKPOINT_KEYS = ("generation", "history", "agent", "best_actor", "best_critic", "selection", "collector")
+
+
+class RunFileError(ValueError):
+    """A file of a run directory is missing, unreadable or not what ``ris-train`` wrote; the
+    message names the file (one line)."""
+
+
+def _reason(error: BaseException) -> str:
+    lines = str(error).strip().splitlines()
+    return f"{type(error).__name__}: {lines[0]}" if lines else type(error).__name__
 
 
 def save_atomic(state: dict, file: str | Path) -> Path:
@@ -33,15 +51,72 @@ def save_atomic(state: dict, file: str | Path) -> Path:
     return file
 
 
+def write_text_atomic(file: str | Path, text: str) -> Path:
+    """Write ``text`` to ``file`` through a temporary file and a rename (never a partial file)."""
+    file = Path(file)
+    temporary = file.with_name(f".{file.name}.tmp")
+    temporary.write_text(text)
+    temporary.replace(file)
+    return file
+
+
 def find_checkpoint(path: str | Path) -> Path:
     """The checkpoint file itself, or ``checkpoint.pt`` inside a run directory."""
     path = Path(path)
     file = path / CHECKPOINT_NAME if path.is_dir() else path
     if not file.is_file():
-        raise FileNotFoundError(f"no checkpoint at {file} (pass a run directory or a checkpoint file)")
+        raise RunFileError(f"no checkpoint at {file} (pass a run directory or a checkpoint file)")
     return file
 
 
 def load(path: str | Path) -> dict:
-    """Load a checkpoint with the safe unpickler (tensors, containers and primitives only)."""
-    return torch.load(find_checkpoint(path), weights_only=True, map_location="cpu")
+    """Load a checkpoint with the safe unpickler (tensors, containers and primitives only);
+    `RunFileError` if it is truncated, foreign or lacks what ``ris-train`` writes."""
+    file = find_checkpoint(path)
+    try:
+        state = torch.load(file, weights_only=True, map_location="cpu")
+    except Exception as error:  # truncated, not a torch file, or unsafe objects
+        raise RunFileError(f"{file} is not a readable checkpoint ({_reason(error)})") from error
+    missing = [key for key in CHECKPOINT_KEYS if not isinstance(state, dict) or key not in state]
+    if missing:
+        raise RunFileError(f"{file} is not a ris-train checkpoint (missing: {', '.join(missing)})")
+    return state
+
+
+def load_config(run_dir: str | Path) -> DictConfig:
+    """The ``config.yaml`` a run wrote; `RunFileError` if it is not a readable config mapping."""
+    file = Path(run_dir) / CONFIG_NAME
+    try:
+        config = OmegaConf.load(file)
+    except Exception as error:
+        raise RunFileError(f"{file} is not a readable config ({_reason(error)})") from error
+    if not isinstance(config, DictConfig) or not {"env", "algo", "trainer"} <= set(config):
+        raise RunFileError(f"{file} is not a ris-train config (it needs the env, algo and trainer sections)")
+    return config
+
+
+@contextlib.contextmanager
+def locked(run_dir: str | Path) -> Iterator[None]:
+    """Hold the run directory's lock (``.lock``, released when the process ends, even by
+    SIGKILL); `RunFileError` if another process holds it. Once held, the temporary files of a
+    checkpoint write that a killed process left behind are removed."""
+    run_dir = Path(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    with (run_dir / LOCK_NAME).open("a+") as stream:
+        try:
+            fcntl.flock(stream, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            stream.seek(0)
+            owner = stream.read().strip() or "?"
+            raise RunFileError(
+                f"{run_dir} is in use by another ris-train (pid {owner}): wait for it, or choose another hydra.run.dir"
+            ) from None
+        stream.truncate(0)
+        stream.write(str(os.getpid()))
+        stream.flush()
+        for stale in run_dir.glob(f".{CHECKPOINT_NAME}.*.tmp"):
+            stale.unlink(missing_ok=True)
+        try:
+            yield
+        finally:
+            fcntl.flock(stream, fcntl.LOCK_UN)

@@ -88,7 +88,7 @@ class Learner:
 
     def update(self, batch: TensorDictBase) -> dict[str, float]:
         """One gradient step on ``batch`` (see the class docstring); the loss values as floats
-        (``loss_actor`` is NaN for a loss without an actor)."""
+        (``loss_value``, and ``loss_actor`` for a loss with an actor)."""
         losses = self.loss(batch)
         value = next(losses[name] for name in VALUE_LOSS_NAMES if name in losses.keys())
         actor = losses.get("loss_actor", None)
@@ -101,7 +101,7 @@ class Learner:
                 torch.nn.utils.clip_grad_norm_(params, self.grad_clip)
             optimizer.step()
         self.target_updater.step()
-        return {"loss_value": value.item(), "loss_actor": float("nan") if actor is None else actor.item()}
+        return {"loss_value": value.item()} | ({} if actor is None else {"loss_actor": actor.item()})
 
     def learn(self, updates: int) -> dict[str, float]:
         """``updates`` steps on fresh batches of the buffer; the mean of each loss (empty for 0)."""

@@ -14,6 +14,7 @@ import argparse
 import copy
 import csv
 import json
+import math
 import random
 import signal
 import sys
@@ -42,6 +43,7 @@ from .evaluation import evaluate, save_trajectory
 from .plotting import plot_curves
 from .policies import RandomPolicy
 from .replay import make_replay_buffer
+from .settings import check_settings
 
 conf.register_configs()
 
@@ -81,10 +83,11 @@ def greedy_policy(agent: Agent, actor_params, critic_params):
 
 def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     """Train (or, for a heuristic, evaluate) ``cfg.algo`` and write the run directory; returns the summary."""
+    check_settings(cfg)  # every bad setting fails here, before anything is written
+    system, algo, trainer = SystemConfig.from_config(cfg.env), cfg.algo, cfg.trainer
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
-    system, algo, trainer = SystemConfig.from_config(cfg.env), cfg.algo, cfg.trainer
-    (run_dir / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    checkpoint.write_text_atomic(run_dir / checkpoint.CONFIG_NAME, OmegaConf.to_yaml(cfg, resolve=True))
     random.seed(cfg.seed)  # every process RNG, though the run draws from its own generators
     np.random.seed(cfg.seed)
     torch.manual_seed(cfg.seed)
@@ -140,11 +143,15 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     selected = {"actor": None, "critic": None, "val_return": float("-inf"), "generation": 0}
     if cfg.resume:
         state = checkpoint.load(cfg.resume)
-        agent.load_state_dict(state["agent"])
-        if population:
-            collector.load_state_dict(state["collector"])
-        env.generator.set_state(state["env_generator"])
-        GlobalRNGState().load_state_dict(state["global_rng"])
+        try:
+            agent.load_state_dict(state["agent"])
+            if population:
+                collector.load_state_dict(state["collector"])
+            env.generator.set_state(state["env_generator"])
+            GlobalRNGState().load_state_dict(state["global_rng"])
+        except (KeyError, RuntimeError, TypeError, ValueError) as error:  # another config's networks or layout
+            file = checkpoint.find_checkpoint(cfg.resume)
+            raise checkpoint.RunFileError(f"{file} does not fit this run's config ({_first_line(error)})") from error
         start, history = state["generation"], state["history"]
         selected = {
             **state["selection"],
@@ -180,7 +187,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             },
             run_dir / checkpoint.CHECKPOINT_NAME,
         )
+        saved["generation"] = generation
 
+    saved = {"generation": start if cfg.resume else None}  # the generation of the checkpoint on disk
     logger = make_logger(cfg, run_dir)
     interrupted = install_interrupt_flag()
     progress = tqdm(
@@ -207,6 +216,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             learning = len(buffer) >= trainer.learning_starts
             losses = learner.learn(trainer.updates_per_generation if learning else 0)
             update_s = time.perf_counter() - tic
+            check_finite(learner, losses, generation + 1, run_dir, saved["generation"])
 
             row = {
                 "generation": generation + 1,
@@ -265,6 +275,31 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     return finish(run_dir, algo.name, summary, rollout, eval_env, history)
 
 
+class TrainingDiverged(RuntimeError):
+    """A loss or a parameter became NaN or infinite; the last checkpoint on disk is the last good one."""
+
+
+def _first_line(error: BaseException) -> str:
+    lines = str(error).strip().splitlines()
+    return lines[0] if lines else type(error).__name__
+
+
+def check_finite(learner, losses: dict[str, float], generation: int, run_dir: Path, saved: int | None) -> None:
+    """Raise `TrainingDiverged` naming the generation and the loss (or the parameters) that left
+    the finite numbers; the run stops before its next checkpoint could store them (``saved``: the
+    generation of the checkpoint on disk, None if there is none)."""
+    bad = [name for name, value in losses.items() if not math.isfinite(value)]
+    if not bad and all(torch.isfinite(p).all() for p in learner.loss.parameters()):
+        return
+    what = ", ".join(f"{name}={losses[name]}" for name in bad) if bad else "a network parameter"
+    file = run_dir / checkpoint.CHECKPOINT_NAME
+    kept = "no checkpoint was written yet" if saved is None else f"{file} keeps generation {saved}"
+    raise TrainingDiverged(
+        f"training diverged at generation {generation}: {what} is not finite; {kept} "
+        "(lower the learning rates or algo.reward_scale)"
+    )
+
+
 def install_interrupt_flag() -> threading.Event:
     """The first Ctrl-C sets the returned flag: the run stops after the current generation and
     writes its checkpoint. A second Ctrl-C stops at once (the last checkpoint stays valid)."""
@@ -284,7 +319,7 @@ def finish(run_dir: Path, name: str, summary: dict, rollout, env, history: list[
     """Write summary.json, metrics.csv and the plots of a finished run."""
     summary = {"algo": name, **summary}
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2))
+    checkpoint.write_text_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
     write_metrics(run_dir, history)
     save_trajectory(rollout, env, run_dir / "trajectory.png", title=f"{name}: evaluation episode 0")
     evaluated = [row for row in history if "eval_aoi" in row]
@@ -321,35 +356,84 @@ def make_logger(cfg: DictConfig, run_dir: Path):
 
 
 def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
-    """For ``resume=<run dir>``: the original run's config (with the other command-line overrides
-    on top, e.g. ``trainer.generations`` to extend a run) and directory; else the Hydra run dir."""
+    """For ``resume=<run dir>``: the original run's config (with the other ``key=value``
+    overrides on top, e.g. ``trainer.generations`` to extend a run) and directory; else the Hydra
+    run dir. Config-group choices (``algo=``, ``trainer=``, ``+experiment=``) and ``hydra.*``
+    keys stay the original run's."""
     if not cfg.resume:
         return cfg, Path(HydraConfig.get().runtime.output_dir)
     run_dir = checkpoint.find_checkpoint(cfg.resume).parent
-    original = OmegaConf.load(run_dir / "config.yaml")
-    given = [o for o in HydraConfig.get().overrides.task if not o.startswith("resume=")]
+    original = checkpoint.load_config(run_dir)
+    hydra_config = HydraConfig.get()
+    groups = set(hydra_config.runtime.choices)
+
+    def applies(override: str) -> bool:
+        key = override.split("=", 1)[0].lstrip("+~")
+        return key != "resume" and key not in groups and not key.startswith("hydra.")
+
+    given = [o for o in hydra_config.overrides.task if applies(o)]
     # current defaults < the original run < the other overrides (e.g. trainer.generations=400)
-    merged = OmegaConf.merge(cfg, original, OmegaConf.from_dotlist(given))
+    try:
+        merged = OmegaConf.merge(cfg, original, OmegaConf.from_dotlist(given))
+    except Exception as error:  # a hand-edited config.yaml that no longer fits the schema
+        raise checkpoint.RunFileError(
+            f"{run_dir / checkpoint.CONFIG_NAME} does not fit ris-train's config ({_first_line(error)})"
+        ) from error
     merged.resume = str(run_dir)
     return merged, run_dir
 
 
+def refuse_finished_run(cfg: DictConfig, run_dir: Path) -> None:
+    """A new run (no ``resume=``) never writes over another run's checkpoint or summary (what is
+    left of a run killed before its first checkpoint may be overwritten: nothing in it resumes)."""
+    if cfg.resume:
+        return
+    found = [name for name in (checkpoint.CHECKPOINT_NAME, "summary.json") if (run_dir / name).exists()]
+    if found:
+        raise checkpoint.RunFileError(
+            f"{run_dir} already holds a run ({', '.join(found)}): resume={run_dir} continues it, "
+            "or choose another hydra.run.dir"
+        )
+
+
+EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 2, 3, 130
+TASK_STARTED = threading.Event()  # set once Hydra has composed the config and called main
+
+
 @hydra.main(config_path="conf", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> None:
-    """The ``ris-train`` Hydra app: train (or resume) one run, print its summary."""
+    """The ``ris-train`` Hydra app: train (or resume) one run, print its summary. Exit codes: 2
+    bad input (a setting, a run file, a busy run directory), 3 training diverged, 130 Ctrl-C."""
+    TASK_STARTED.set()
     matplotlib.use("Agg")  # files only, no display
-    cfg, run_dir = resolve_resume(cfg)
-    if cfg.threads:
-        torch.set_num_threads(cfg.threads)
     try:
-        summary = train(cfg, run_dir)
-    except ValueError as error:  # a bad parameter: say which, without a traceback
+        cfg, run_dir = resolve_resume(cfg)
+        if cfg.threads:
+            torch.set_num_threads(cfg.threads)
+        with checkpoint.locked(run_dir):
+            refuse_finished_run(cfg, run_dir)
+            summary = train(cfg, run_dir)
+    except ValueError as error:  # a bad setting or run file: say which, without a traceback
         print(f"error: {error}", file=sys.stderr)
-        sys.exit(2)
+        sys.exit(EXIT_BAD_INPUT)
+    except TrainingDiverged as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(EXIT_DIVERGED)
     except KeyboardInterrupt:
-        sys.exit(130)
+        sys.exit(EXIT_INTERRUPTED)
     print(json.dumps({k: summary[k] for k in ("algo", "aoi", "energy_per_slot", "upload_rate", "return")}, indent=2))
     print(f"run directory: {run_dir}")
+
+
+def cli() -> None:
+    """The ``ris-train`` command: `main`, with exit code 2 also when Hydra cannot compose the
+    configuration (an unknown key, a value of the wrong type; Hydra's message says which)."""
+    try:
+        main()
+    except SystemExit as stop:
+        if stop.code == 1 and not TASK_STARTED.is_set():
+            sys.exit(EXIT_BAD_INPUT)
+        raise
 
 
 def eval_main(argv: list[str] | None = None) -> None:
@@ -360,10 +444,16 @@ def eval_main(argv: list[str] | None = None) -> None:
     parser.add_argument("--episodes", type=int, default=None, help="evaluation episodes (default: the run's)")
     args = parser.parse_args(argv)
     matplotlib.use("Agg")  # files only, no display
-    state = checkpoint.load(args.path)
-    run_dir = checkpoint.find_checkpoint(args.path).parent
-    cfg = OmegaConf.load(run_dir / "config.yaml")
-    system, algo, trainer = SystemConfig.from_config(cfg.env), cfg.algo, cfg.trainer
+    try:
+        state = checkpoint.load(args.path)
+        run_dir = checkpoint.find_checkpoint(args.path).parent
+        cfg = checkpoint.load_config(run_dir)
+        check_settings(cfg)
+        system = SystemConfig.from_config(cfg.env)
+    except ValueError as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+    algo, trainer = cfg.algo, cfg.trainer
     env = RISUAVEnv(system, batch_size=(1,))
     agent = build_agent(algo, env, make_replay_buffer(1, 1, prioritized=False), anneal_frames=1)
     actor = TensorDict(state["best_actor"], batch_size=[])
@@ -375,4 +465,4 @@ def eval_main(argv: list[str] | None = None) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    cli()

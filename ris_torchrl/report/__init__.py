@@ -13,6 +13,7 @@ are reported as they stand, and the runs still missing are listed.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from omegaconf import OmegaConf
@@ -46,11 +47,13 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
     series = [series] if isinstance(series, str) else list(series)
     x = settings.get("x")
     keys = list(dict.fromkeys(series + ([x] if x else [])))
-    runs, missing, asked = collect(sweep_dirs)
+    runs, missing, asked, broken = collect(sweep_dirs)
+    for directory, reason in broken.items():
+        print(f"warning: skipped {directory}: {reason}", file=sys.stderr)
     hints = sweep_order(asked, keys)
     groups = group_runs(runs, keys, hints)
     rows = results_table(groups, keys)
-    write_tables(rows, keys, missing, len(asked), out)
+    write_tables(rows, keys, missing, len(asked), out, broken)
     if rows:
         for figure in settings.get("figures", ["bars"]):
             if figure == "bars":

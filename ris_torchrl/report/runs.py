@@ -12,6 +12,7 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 
 SEED_KEY = "seed"
+SUMMARY_KEYS = ("aoi", "energy_per_slot", "upload_rate", "return")
 
 
 @dataclass
@@ -72,33 +73,41 @@ def _read_metrics(file: Path) -> list[dict[str, float]]:
         return [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(stream)]
 
 
-def finished_runs(sweep_dir: Path) -> list[Run]:
-    """The run directories under ``sweep_dir`` that hold a ``summary.json``."""
-    runs = []
+def _load_run(directory: Path, overrides_file: Path) -> Run:
+    overrides = {k: v[0] for k, v in _parse(list(OmegaConf.load(overrides_file))).items()}
+    summary = json.loads((directory / "summary.json").read_text())
+    if not isinstance(summary, dict) or not all(isinstance(summary.get(k), (int, float)) for k in SUMMARY_KEYS):
+        raise ValueError(f"summary.json lacks {', '.join(SUMMARY_KEYS)}")
+    config = OmegaConf.load(directory / "config.yaml")
+    return Run(directory, overrides, config, summary, _read_metrics(directory / "metrics.csv"))
+
+
+def finished_runs(sweep_dir: Path) -> tuple[list[Run], dict[Path, str]]:
+    """The run directories under ``sweep_dir`` that hold a ``summary.json``, and those whose
+    files cannot be read (directory -> the reason, one line)."""
+    runs, broken = [], {}
     for summary in sorted(Path(sweep_dir).glob("**/summary.json")):
         directory = summary.parent
         overrides_file = directory / ".hydra" / "overrides.yaml"
         if not overrides_file.is_file():  # e.g. ris-eval's <run>/eval
             continue
-        overrides = {k: v[0] for k, v in _parse(list(OmegaConf.load(overrides_file))).items()}
-        runs.append(
-            Run(
-                directory,
-                overrides,
-                OmegaConf.load(directory / "config.yaml"),
-                json.loads(summary.read_text()),
-                _read_metrics(directory / "metrics.csv"),
-            )
-        )
-    return runs
+        try:
+            runs.append(_load_run(directory, overrides_file))
+        except Exception as error:  # a file cut short or edited by hand: skip the run, say why
+            lines = str(error).strip().splitlines()
+            broken[directory] = f"{type(error).__name__}: {lines[0] if lines else ''}"
+    return runs, broken
 
 
-def collect(sweep_dirs: list[Path]) -> tuple[list[Run], list[dict[str, str]], list[dict[str, str]]]:
-    """Finished runs of one or more sweeps, the runs they asked for that have not finished, and
-    all the runs they asked for."""
-    runs, missing, asked = [], [], []
+def collect(
+    sweep_dirs: list[Path],
+) -> tuple[list[Run], list[dict[str, str]], list[dict[str, str]], dict[Path, str]]:
+    """Finished runs of one or more sweeps, the runs they asked for that have not finished (or
+    cannot be read), all the runs they asked for, and the unreadable runs with the reason."""
+    runs, missing, asked, broken = [], [], [], {}
     for sweep_dir in sweep_dirs:
-        done = finished_runs(sweep_dir)
+        done, unreadable = finished_runs(sweep_dir)
+        broken.update(unreadable)
         expected = expected_runs(sweep_dir)
         asked += expected
         finished = [run.overrides for run in done]
@@ -106,4 +115,4 @@ def collect(sweep_dirs: list[Path]) -> tuple[list[Run], list[dict[str, str]], li
             run for run in expected if not any(all(other.get(k) == v for k, v in run.items()) for other in finished)
         ]
         runs += done
-    return runs, missing, asked
+    return runs, missing, asked, broken

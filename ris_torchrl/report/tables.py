@@ -83,8 +83,16 @@ def _cell(mean: float, ci: float, digits: int) -> str:
     return f"{mean:.{digits}f}" if math.isnan(ci) else f"{mean:.{digits}f} ± {ci:.{digits}f}"
 
 
-def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]], asked: int, out: Path) -> None:
-    """``results.csv`` (all numbers) and ``results.md`` (mean ± 95 % CI, then the missing runs)."""
+def write_tables(
+    rows: list[dict],
+    keys: list[str],
+    missing: list[dict[str, str]],
+    asked: int,
+    out: Path,
+    broken: dict[Path, str] | None = None,
+) -> None:
+    """``results.csv`` (all numbers) and ``results.md`` (mean ± 95 % CI, then the missing runs
+    and the unreadable ones that were skipped)."""
     out.mkdir(parents=True, exist_ok=True)
     with (out / "results.csv").open("w", newline="") as stream:
         writer = csv.DictWriter(stream, list(rows[0]) if rows else keys + ["n"])
@@ -107,6 +115,9 @@ def write_tables(rows: list[dict], keys: list[str], missing: list[dict[str, str]
     if missing:
         lines += ["", "Missing runs:", ""]
         lines += ["- " + " ".join(f"{k}={v}" for k, v in run.items()) for run in missing]
+    if broken:
+        lines += ["", "Unreadable runs (skipped):", ""]
+        lines += [f"- {directory}: {reason}" for directory, reason in broken.items()]
     (out / "results.md").write_text("\n".join(lines) + "\n")
 
 

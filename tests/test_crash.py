@@ -1,0 +1,111 @@
+"""Runs that survive, through the command line: SIGKILL at random moments then ``resume=``, exit
+code 2 with one line for bad input and bad files, and one process per run directory."""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import torch
+
+pytestmark = pytest.mark.e2e
+
+RIS_TRAIN = [sys.executable, "-m", "ris_torchrl.train"]
+SMOKE = ["algo=ipdqn", "trainer=smoke", "trainer.progress=false", "threads=1"]
+ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+ENV.pop("HYDRA_FULL_ERROR", None)
+TIMEOUT = 300
+KILLS = 4
+GENERATIONS = 6
+
+
+def ris_train(*args, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [*RIS_TRAIN, *map(str, args)], cwd=cwd, env=ENV, capture_output=True, text=True, timeout=TIMEOUT
+    )
+
+
+def assert_one_line_error(result: subprocess.CompletedProcess, *words: str):
+    assert result.returncode == 2, result.stderr[-2000:]
+    assert "Traceback" not in result.stderr, result.stderr[-2000:]
+    assert all(word in result.stderr for word in words), result.stderr[-2000:]
+
+
+def test_sigkill_at_random_moments_then_resume_loses_nothing(tmp_path):
+    """KILLS SIGKILLs at seeded random moments (import, rollout, update, evaluation, checkpoint
+    write), each followed by ``resume=`` (or a fresh start before the first checkpoint): the
+    checkpoint on disk always loads, and the last run finishes with the full history."""
+    run_dir = tmp_path / "run"
+    command = [*SMOKE, f"trainer.generations={GENERATIONS}", "trainer.checkpoint_every=1", f"hydra.run.dir={run_dir}"]
+    rng = random.Random(1234)
+    survived = 0
+    for _ in range(KILLS):
+        resume = [f"resume={run_dir}"] if (run_dir / "checkpoint.pt").exists() else []
+        before = torch.load(run_dir / "checkpoint.pt", weights_only=True)["generation"] if resume else 0
+        process = subprocess.Popen(
+            [*RIS_TRAIN, *command, *resume], cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        )
+        time.sleep(rng.uniform(4.0, 12.0))  # imports take ~5 s of it
+        if process.poll() is None:
+            process.send_signal(signal.SIGKILL)
+            survived += 1
+        process.communicate(timeout=TIMEOUT)
+        if (run_dir / "checkpoint.pt").exists():
+            state = torch.load(run_dir / "checkpoint.pt", weights_only=True)  # never partial
+            assert before <= state["generation"] <= GENERATIONS
+            assert len(state["history"]) == state["generation"]
+    assert survived >= 2, "the kills came too late to test anything"
+    resume = [f"resume={run_dir}"] if (run_dir / "checkpoint.pt").exists() else []
+    final = ris_train(*command, *resume, cwd=tmp_path)
+    assert final.returncode == 0, final.stderr[-3000:]
+    state = torch.load(run_dir / "checkpoint.pt", weights_only=True)
+    assert state["generation"] == GENERATIONS
+    assert [row["generation"] for row in state["history"]] == list(range(1, GENERATIONS + 1))
+    assert (run_dir / "summary.json").is_file()
+    assert not list(run_dir.glob(".checkpoint.pt.*.tmp"))  # a killed write's temporary file is cleaned up
+
+
+def test_bad_input_through_the_cli_exits_2_with_one_line(tmp_path):
+    assert_one_line_error(ris_train(*SMOKE, "env.n_devices=abc", cwd=tmp_path), "n_devices")
+    assert_one_line_error(ris_train(*SMOKE, "algo.population=1", cwd=tmp_path), "algo.population=1", "allowed")
+    assert_one_line_error(ris_train(*SMOKE, "env.no_such_field=1", cwd=tmp_path), "no_such_field")
+    written = [p for name in ("config.yaml", "metrics.csv", "checkpoint.pt") for p in tmp_path.glob(f"runs/*/*/{name}")]
+    assert not written, written  # no run started (Hydra's own .hydra/ and train.log aside)
+
+
+def test_resume_of_a_broken_run_exits_2_naming_the_file(tmp_path):
+    run_dir = tmp_path / "run"
+    assert ris_train(*SMOKE, f"hydra.run.dir={run_dir}", cwd=tmp_path).returncode == 0
+    (run_dir / "checkpoint.pt").write_bytes((run_dir / "checkpoint.pt").read_bytes()[:1000])
+    assert_one_line_error(ris_train(f"resume={run_dir}", cwd=tmp_path), "checkpoint.pt", "not a readable checkpoint")
+    (run_dir / "config.yaml").write_text("algo: [unclosed\n")
+    assert_one_line_error(ris_train(f"resume={run_dir}", cwd=tmp_path), "config.yaml")
+    # a new run into a directory that holds a run is refused too
+    assert_one_line_error(ris_train(*SMOKE, f"hydra.run.dir={run_dir}", cwd=tmp_path), "already holds a run")
+
+
+def test_a_second_run_in_the_same_directory_is_refused(tmp_path):
+    run_dir = tmp_path / "run"
+    first = subprocess.Popen(
+        [*RIS_TRAIN, *SMOKE, "trainer.generations=30", f"hydra.run.dir={run_dir}"],
+        cwd=tmp_path,
+        env=ENV,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+    )
+    try:
+        deadline = time.monotonic() + TIMEOUT
+        while not (run_dir / "config.yaml").exists():  # the first holds the lock once it writes
+            assert first.poll() is None and time.monotonic() < deadline, "the first run did not start"
+            time.sleep(0.05)
+        second = ris_train(*SMOKE, f"hydra.run.dir={run_dir}", cwd=tmp_path)
+        assert_one_line_error(second, "in use by another ris-train", f"pid {first.pid}")
+    finally:
+        first.kill()
+        first.communicate()
