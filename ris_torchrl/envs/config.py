@@ -277,7 +277,7 @@ class SystemConfig:
             fail("uav_start", self.uav_start, "[x, y]")
         start = list(self.uav_start)
         if len(start) != 2 or not (0 <= start[0] <= self.x_max and 0 <= start[1] <= self.y_max):
-            fail("uav_start", self.uav_start, f"[x, y] inside [0, {self.x_max}] x [0, {self.y_max}]")
+            fail("uav_start", self.uav_start, f"[x, y] inside [0, x_max={self.x_max}] x [0, y_max={self.y_max}]")
         if len(self.ris_positions) < 1:
             fail("ris_positions", self.ris_positions, "a non-empty list of [x, y, z]")
         for ris in self.ris_positions:
@@ -285,7 +285,7 @@ class SystemConfig:
                 fail(
                     "ris_positions",
                     self.ris_positions,
-                    f"[x, y, z] with x in [0, {self.x_max}], y in [0, {self.y_max}], z >= 0",
+                    f"[x, y, z] with x in [0, x_max={self.x_max}], y in [0, y_max={self.y_max}], z >= 0",
                 )
         if self.device_positions is not None:
             if len(self.device_positions) != self.n_devices:
@@ -295,5 +295,5 @@ class SystemConfig:
                     fail(
                         "device_positions",
                         self.device_positions,
-                        f"[x, y] pairs inside [0, {self.x_max}] x [0, {self.y_max}]",
+                        f"[x, y] pairs inside [0, x_max={self.x_max}] x [0, y_max={self.y_max}]",
                     )
