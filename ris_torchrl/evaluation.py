@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import math
 from collections.abc import Callable
 from pathlib import Path
 
@@ -11,21 +12,43 @@ from tensordict import TensorDictBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from .envs import RISUAVEnv, SystemConfig
-from .metrics import episode_metrics
 from .plotting import plot_trajectory
+
+
+def episode_summary(rollout: TensorDictBase) -> dict[str, float]:
+    """Mean and standard deviation over episodes of: average AoI (1/T sum_t A[t], i.e. f1 / T),
+    average UAV energy per slot (J), total UAV energy (J, f2), upload success rate (uploads per
+    slot), clipped moves per episode, and the return (the rollout holds whole episodes, so the
+    return is their reward sum; a ``RewardSum`` transform would give the same number)."""
+    nxt = rollout["next"]
+    per_episode = {
+        "aoi": nxt["aoi_mean"].mean(-1),
+        "energy_per_slot": nxt["uav_energy"].mean(-1),
+        "energy_total": nxt["uav_energy"].sum(-1),
+        "upload_rate": nxt["uploaded"].float().mean(-1),
+        "clipped": nxt["clipped"].float().sum(-1),
+        "return": nxt["reward"].squeeze(-1).sum(-1),
+    }
+    summary = {"episodes": int(per_episode["aoi"].numel())}
+    for name, values in per_episode.items():
+        values = values.flatten().double()
+        summary[name] = values.mean().item()
+        summary[f"{name}_std"] = values.std().item() if values.numel() > 1 else 0.0
+        summary[f"{name}_sem"] = summary[f"{name}_std"] / math.sqrt(values.numel())
+    return summary
 
 
 def evaluate(
     make_policy: Callable[[RISUAVEnv], Callable], config: SystemConfig, episodes: int, seed: int
 ) -> tuple[dict, TensorDictBase, RISUAVEnv]:
     """Roll ``episodes`` episodes (one batch, env seed ``seed``) of ``make_policy(env)`` in
-    deterministic exploration mode; returns the metrics of `episode_metrics`, the rollout
+    deterministic exploration mode; returns `episode_summary`, the rollout
     (episodes, T) and the env."""
     env = RISUAVEnv(config, batch_size=(episodes,), seed=seed)
     policy = make_policy(env)
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         rollout = env.rollout(config.n_slots, policy, break_when_any_done=True)
-    return episode_metrics(rollout), rollout, env
+    return episode_summary(rollout), rollout, env
 
 
 def save_trajectory(rollout: TensorDictBase, env: RISUAVEnv, file: str | Path, title: str) -> Path:

@@ -25,7 +25,7 @@ def test_optimal_equals_brute_force(bits, m):
     h0, c = draw(300, m, seed=bits)
     every = torch.tensor(list(itertools.product(range(2**bits), repeat=m)))
     brute = amplitude(h0[:, None], c[:, None, :], every, bits).max(-1).values
-    best = amplitude(h0, c, phases.optimal(h0, c, bits), bits)
+    best = amplitude(h0, c, phases.optimal_phases(h0, c, bits), bits)
     assert torch.allclose(best, brute, rtol=1e-5)
 
 
@@ -33,8 +33,8 @@ def test_optimal_equals_brute_force(bits, m):
 def test_ao_below_optimal_below_bound(bits):
     h0, c = draw(256, 64, seed=10 + bits)
     gen = torch.Generator().manual_seed(0)
-    ao = amplitude(h0, c, phases.ao(h0, c, bits, 5, gen), bits)
-    opt = amplitude(h0, c, phases.optimal(h0, c, bits), bits)
+    ao = amplitude(h0, c, phases.ao_phases(h0, c, bits, 5, gen), bits)
+    opt = amplitude(h0, c, phases.optimal_phases(h0, c, bits), bits)
     bound = phases.continuous_bound(h0, c)
     assert torch.all(ao <= opt * (1 + 1e-5))
     assert torch.all(opt <= bound * (1 + 1e-5))
@@ -45,7 +45,7 @@ def test_ao_below_optimal_below_bound(bits):
 def test_optimal_beats_the_rounding_loss_on_average(bits):
     h0 = torch.zeros(512, dtype=torch.complex64)
     _, c = draw(512, 64, seed=20 + bits)
-    opt = amplitude(h0, c, phases.optimal(h0, c, bits), bits)
+    opt = amplitude(h0, c, phases.optimal_phases(h0, c, bits), bits)
     ratio = (opt.square() / phases.continuous_bound(h0, c).square()).mean().item()
     assert ratio > ROUNDING_LOSS[bits]
     assert ratio < 1.0
@@ -55,18 +55,25 @@ def test_controllers_are_batched_over_leading_dimensions():
     gen = torch.Generator().manual_seed(3)
     h0 = complex_normal((3, 4), gen, "cpu")
     c = complex_normal((3, 4, 16), gen, "cpu")
-    for levels in (phases.optimal(h0, c, 2), phases.ao(h0, c, 2, 3, gen), phases.random(c, 2, gen), phases.fixed(c, 2)):
+    for levels in (
+        phases.optimal_phases(h0, c, 2),
+        phases.ao_phases(h0, c, 2, 3, gen),
+        phases.random_phases(c, 2, gen),
+        phases.fixed_phases(c, 2),
+    ):
         assert levels.shape == (3, 4, 16) and levels.dtype == torch.long
         assert levels.min() >= 0 and levels.max() < 4
-    flat = phases.optimal(h0.reshape(12), c.reshape(12, 16), 2)
-    assert torch.equal(flat.view(3, 4, 16), phases.optimal(h0, c, 2))
+    flat = phases.optimal_phases(h0.reshape(12), c.reshape(12, 16), 2)
+    assert torch.equal(flat.view(3, 4, 16), phases.optimal_phases(h0, c, 2))
 
 
 def test_fixed_is_pi_over_two_and_needs_two_bits():
     c = torch.ones(2, 8, dtype=torch.complex64)
-    assert torch.allclose(phase_shifts(phases.fixed(c, 3), 3), torch.full((2, 8), 1j, dtype=torch.complex64), atol=1e-6)
+    assert torch.allclose(
+        phase_shifts(phases.fixed_phases(c, 3), 3), torch.full((2, 8), 1j, dtype=torch.complex64), atol=1e-6
+    )
     with pytest.raises(ValueError, match="bits"):
-        phases.fixed(c, 1)
+        phases.fixed_phases(c, 1)
 
 
 def test_off_turns_the_ris_off_and_unknown_is_rejected():
@@ -78,7 +85,7 @@ def test_off_turns_the_ris_off_and_unknown_is_rejected():
 
 def test_random_controller_reproducible_from_generator():
     c = torch.ones(5, 16, dtype=torch.complex64)
-    a = phases.random(c, 2, torch.Generator().manual_seed(7))
-    b = phases.random(c, 2, torch.Generator().manual_seed(7))
+    a = phases.random_phases(c, 2, torch.Generator().manual_seed(7))
+    b = phases.random_phases(c, 2, torch.Generator().manual_seed(7))
     assert torch.equal(a, b)
     assert len(a.unique()) == 4

@@ -18,7 +18,7 @@ def _levels(bits: int, device) -> torch.Tensor:
     return phase_shifts(torch.arange(2**bits, device=device), bits)
 
 
-def ao(
+def ao_phases(
     h_direct: torch.Tensor, cascade: torch.Tensor, bits: int, iters: int = 5, generator: torch.Generator | None = None
 ) -> torch.Tensor:
     """AO-RIS, the paper's Algorithm 3: element-wise coordinate ascent from a random start.
@@ -48,7 +48,7 @@ def ao(
     return torch.stack(levels, -1)
 
 
-def optimal(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.Tensor:
+def optimal_phases(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.Tensor:
     """Exact discrete optimum by sweeping the M 2^b breakpoints in order (Sanchez et al. 2021).
 
     For a direction psi of the total, element m takes the level nearest psi - arg(c_m); as psi
@@ -80,14 +80,14 @@ def optimal(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.T
     return (start + crossed) % n_levels
 
 
-def fixed(cascade: torch.Tensor, bits: int) -> torch.Tensor:
+def fixed_phases(cascade: torch.Tensor, bits: int) -> torch.Tensor:
     """Every phase pi/2 (the paper's Fixed baseline); needs b >= 2."""
     if bits < 2:
         raise ValueError(f"bits={bits} is invalid for the fixed controller: allowed bits >= 2 (pi/2 in the set)")
     return torch.full(cascade.shape, 2**bits // 4, dtype=torch.long, device=cascade.device)
 
 
-def random(cascade: torch.Tensor, bits: int, generator: torch.Generator | None = None) -> torch.Tensor:
+def random_phases(cascade: torch.Tensor, bits: int, generator: torch.Generator | None = None) -> torch.Tensor:
     """Each phase uniform over the 2^b levels (the paper's Random baseline)."""
     return torch.randint(2**bits, cascade.shape, generator=generator, device=cascade.device)
 
@@ -109,13 +109,13 @@ def configure(
     if controller == "off":
         return torch.zeros_like(cascade)
     if controller == "ao":
-        levels = ao(h_direct, cascade, bits, iters, generator)
+        levels = ao_phases(h_direct, cascade, bits, iters, generator)
     elif controller == "optimal":
-        levels = optimal(h_direct, cascade, bits)
+        levels = optimal_phases(h_direct, cascade, bits)
     elif controller == "fixed":
-        levels = fixed(cascade, bits)
+        levels = fixed_phases(cascade, bits)
     elif controller == "random":
-        levels = random(cascade, bits, generator)
+        levels = random_phases(cascade, bits, generator)
     else:
         raise ValueError(f"phase={controller!r} is invalid: allowed ao, optimal, fixed, random, off")
     return phase_shifts(levels, bits)

@@ -9,7 +9,7 @@ from pathlib import Path
 from .runs import Run
 from .stats import summarize
 
-METRICS = {
+SUMMARY_COLUMNS = {
     "aoi": ("average AoI (slots)", 2),
     "energy_per_slot": ("UAV energy per slot (J)", 1),
     "upload_rate": ("upload rate", 3),
@@ -40,7 +40,7 @@ def results_table(groups: dict[tuple, list[Run]], keys: list[str]) -> list[dict]
     for group, members in groups.items():
         row = dict(zip(keys, group))
         row["n"] = len(members)
-        for metric in METRICS:
+        for metric in SUMMARY_COLUMNS:
             stats = summarize([run.summary[metric] for run in members if metric in run.summary])
             row.update({f"{metric}_{name}": stats[name] for name in ("mean", "std", "ci95")})
         rows.append(row)
@@ -98,13 +98,13 @@ def write_tables(
         writer = csv.DictWriter(stream, list(rows[0]) if rows else keys + ["n"])
         writer.writeheader()
         writer.writerows(rows)
-    header = keys + ["seeds"] + [label for label, _ in METRICS.values()]
+    header = keys + ["seeds"] + [label for label, _ in SUMMARY_COLUMNS.values()]
     lines = _markdown(
         header,
         [
             [format_value(row[key]) for key in keys]
             + [str(row["n"])]
-            + [_cell(row[f"{m}_mean"], row[f"{m}_ci95"], digits) for m, (_, digits) in METRICS.items()]
+            + [_cell(row[f"{m}_mean"], row[f"{m}_ci95"], digits) for m, (_, digits) in SUMMARY_COLUMNS.items()]
             for row in rows
         ],
     )
