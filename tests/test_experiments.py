@@ -25,9 +25,8 @@ EXPERIMENTS = {
     "zmin": "sweep.png",
     "emax": "sweep.png",
     "trajectory": "trajectory.png",
-    "phases": "bars.png",
     "pareto": "pareto.png",
-}
+}  # smoke/phases runs in test_docs.py::test_reproduce, through the reproduce tutorial
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 

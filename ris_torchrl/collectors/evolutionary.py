@@ -36,6 +36,13 @@ class EvolutionaryCollector(BaseCollector):
         exploration: optional module applied after the greedy choice.
         action_key: root key of the hybrid action.
         action_value_key: key of the critic's K values.
+
+    Examples:
+        >>> collector = EvolutionaryCollector(env, modules.actor, modules.critic, Population(nets), generations=5)
+        >>> for batch in collector:  # (psi + 1, T) per generation, the RL actor last
+        ...     learner.store(batch)
+        ...     learner.learn(100)
+        >>> collector.population.best  # the fittest actor of the last generation
     """
 
     trajs_per_batch = None

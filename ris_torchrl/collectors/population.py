@@ -34,6 +34,13 @@ class Population:
         mutation_fraction: fraction of a mutated individual's entries that change.
         seed: seed of the GA's generator (None: a random seed).
         device: where the parameters live.
+
+    Examples:
+        >>> population = Population([make_pdqn_modules(obs_spec, act_spec).actor.module for _ in range(10)], seed=0)
+        >>> candidates = population.candidates(actor_parameters(rl_actor))  # batch (11,), RL actor last
+        >>> population.rate(returns)  # (11,) episode returns of a rollout of the candidates
+        >>> population.evolve(actor_parameters(rl_actor))  # the RL actor replaces the weakest, one GA step
+        >>> best = population.best  # parameters of the fittest candidate
     """
 
     def __init__(

@@ -39,6 +39,13 @@ class HybridEGreedyModule(TensorDictModuleBase):
             uniformly in [-1, 1] and the discrete index is their argmax, so the stored scores
             agree with the executed action.
         device: device of the buffers.
+
+    Examples:
+        >>> from tensordict.nn import TensorDictSequential
+        >>> explore = HybridEGreedyModule(env.action_spec, eps_init=1.0, eps_end=0.05, annealing_num_steps=10_000)
+        >>> policy = TensorDictSequential(modules.policy, explore)  # modules: make_pdqn_modules(...)
+        >>> rollout = env.rollout(10, policy)
+        >>> explore.step(rollout.numel())  # anneal epsilon by the frames collected
     """
 
     def __init__(

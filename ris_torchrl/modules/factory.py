@@ -94,6 +94,15 @@ def make_pdqn_modules(
         observation_key: tensordict key of the observation.
         action_key: root key of the hybrid action.
         action_value_key: tensordict key of the K values.
+
+    Examples:
+        >>> from ris_torchrl.envs import RISUAVEnv
+        >>> env = RISUAVEnv(batch_size=(4,))
+        >>> modules = make_pdqn_modules(env.observation_spec, env.action_spec, multipass=True,
+        ...                             param_sizes=env.param_sizes)
+        >>> td = modules.policy(env.reset())  # actor, critic, argmax_k Q (Eq. 30)
+        >>> td["action", "discrete"].shape, td["action", "params"].shape, td["action_value"].shape
+        (torch.Size([4]), torch.Size([4, 30]), torch.Size([4, 10]))
     """
     if multipass and param_sizes is None:
         raise ValueError(

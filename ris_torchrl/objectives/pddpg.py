@@ -24,6 +24,16 @@ class PDDPGLoss(HybridActorCriticLoss):
 
     Build the networks with `make_pddpg_modules`. Arguments as in
     `HybridActorCriticLoss`.
+
+    Examples:
+        >>> from ris_torchrl.envs import RISUAVEnv
+        >>> from ris_torchrl.modules import make_pddpg_modules
+        >>> env = RISUAVEnv(batch_size=(8,))
+        >>> modules = make_pddpg_modules(env.observation_spec, env.action_spec)
+        >>> loss = PDDPGLoss(modules.actor, modules.critic)
+        >>> loss.make_value_estimator(gamma=0.9)
+        >>> out = loss(env.rollout(4, modules.policy).reshape(-1))
+        >>> (out["loss_value"] + out["loss_actor"]).backward()  # each moves its own network only
     """
 
     @dataclass

@@ -46,6 +46,16 @@ class PDQNLoss(HybridActorCriticLoss):
         **kwargs: the keyword arguments of `HybridActorCriticLoss` (``loss_function``,
             ``delay_actor``, ``delay_critic``, ``inverting_gradients``, ``reduction``,
             ``use_prioritized_weights``, ``trained_params``).
+
+    Examples:
+        >>> from ris_torchrl.envs import RISUAVEnv
+        >>> from ris_torchrl.modules import make_pdqn_modules
+        >>> env = RISUAVEnv(batch_size=(8,))
+        >>> modules = make_pdqn_modules(env.observation_spec, env.action_spec, param_sizes=env.param_sizes)
+        >>> loss = PDQNLoss(modules.actor, modules.critic, inverting_gradients=True)
+        >>> loss.make_value_estimator(gamma=0.9)
+        >>> out = loss(env.rollout(4, modules.policy).reshape(-1))
+        >>> (out["loss_value"] + out["loss_actor"]).backward()  # each moves its own network only
     """
 
     @dataclass
