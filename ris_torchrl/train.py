@@ -397,14 +397,16 @@ def refuse_finished_run(cfg: DictConfig, run_dir: Path) -> None:
 
 
 EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 2, 3, 130
-TASK_STARTED = threading.Event()  # set once Hydra has composed the config and called main
+# True once Hydra has composed the config and called main (a plain dict: the joblib launcher
+# pickles main by value, and a threading primitive would not pickle)
+TASK = {"started": False}
 
 
 @hydra.main(config_path="conf", config_name="config", version_base=None)
 def main(cfg: DictConfig) -> None:
     """The ``ris-train`` Hydra app: train (or resume) one run, print its summary. Exit codes: 2
     bad input (a setting, a run file, a busy run directory), 3 training diverged, 130 Ctrl-C."""
-    TASK_STARTED.set()
+    TASK["started"] = True
     matplotlib.use("Agg")  # files only, no display
     try:
         cfg, run_dir = resolve_resume(cfg)
@@ -431,7 +433,7 @@ def cli() -> None:
     try:
         main()
     except SystemExit as stop:
-        if stop.code == 1 and not TASK_STARTED.is_set():
+        if stop.code == 1 and not TASK["started"]:
             sys.exit(EXIT_BAD_INPUT)
         raise
 

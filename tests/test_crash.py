@@ -22,7 +22,7 @@ ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 ENV.pop("HYDRA_FULL_ERROR", None)
 TIMEOUT = 300
 KILLS = 4
-GENERATIONS = 6
+GENERATIONS = 12
 
 
 def ris_train(*args, cwd: Path) -> subprocess.CompletedProcess:
@@ -37,30 +37,46 @@ def assert_one_line_error(result: subprocess.CompletedProcess, *words: str):
     assert all(word in result.stderr for word in words), result.stderr[-2000:]
 
 
+def rows(run_dir: Path) -> int:
+    try:
+        return max(0, len((run_dir / "metrics.csv").read_text().splitlines()) - 1)
+    except FileNotFoundError:
+        return 0
+
+
 def test_sigkill_at_random_moments_then_resume_loses_nothing(tmp_path):
-    """KILLS SIGKILLs at seeded random moments (import, rollout, update, evaluation, checkpoint
-    write), each followed by ``resume=`` (or a fresh start before the first checkpoint): the
-    checkpoint on disk always loads, and the last run finishes with the full history."""
+    """KILLS SIGKILLs at seeded random moments, each followed by ``resume=`` (or a fresh start
+    before the first checkpoint): the first during start-up, the others a random 0-0.4 s after a
+    random generation's row appears (inside its rollout, updates, evaluation or checkpoint write).
+    The checkpoint on disk always loads, and the last run finishes with the full history."""
     run_dir = tmp_path / "run"
     command = [*SMOKE, f"trainer.generations={GENERATIONS}", "trainer.checkpoint_every=1", f"hydra.run.dir={run_dir}"]
     rng = random.Random(1234)
-    survived = 0
-    for _ in range(KILLS):
+    kills = 0
+    for attempt in range(KILLS):
         resume = [f"resume={run_dir}"] if (run_dir / "checkpoint.pt").exists() else []
         before = torch.load(run_dir / "checkpoint.pt", weights_only=True)["generation"] if resume else 0
         process = subprocess.Popen(
             [*RIS_TRAIN, *command, *resume], cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE
         )
-        time.sleep(rng.uniform(4.0, 12.0))  # imports take ~5 s of it
+        if attempt == 0:
+            time.sleep(rng.uniform(0.5, 3.0))  # imports, config, env and agent construction
+        else:
+            last = GENERATIONS - 3  # leaves the run 3 generations to be killed in
+            target = rng.randint(min(rows(run_dir) + 1, last), last)
+            deadline = time.monotonic() + TIMEOUT
+            while rows(run_dir) < target and process.poll() is None and time.monotonic() < deadline:
+                time.sleep(0.01)
+            time.sleep(rng.uniform(0.0, 0.4))
         if process.poll() is None:
             process.send_signal(signal.SIGKILL)
-            survived += 1
+            kills += 1
         process.communicate(timeout=TIMEOUT)
         if (run_dir / "checkpoint.pt").exists():
             state = torch.load(run_dir / "checkpoint.pt", weights_only=True)  # never partial
             assert before <= state["generation"] <= GENERATIONS
             assert len(state["history"]) == state["generation"]
-    assert survived >= 2, "the kills came too late to test anything"
+    assert kills == KILLS, f"{KILLS - kills} runs ended before their kill"
     resume = [f"resume={run_dir}"] if (run_dir / "checkpoint.pt").exists() else []
     final = ris_train(*command, *resume, cwd=tmp_path)
     assert final.returncode == 0, final.stderr[-3000:]
