@@ -384,9 +384,14 @@ def test_resume_with_a_larger_budget_extends_the_run(runs):
     rows = read_metrics(runs.root / "extended")
     assert [int(row["generation"]) for row in rows] == list(range(1, EXTENDED + 1))
     assert rows[:4] == read_metrics(runs.root / "reference")
-    stored_before = before["agent"]["learner"]["buffer"]["_storage"]["_len"]
-    stored_after = after["agent"]["learner"]["buffer"]["_storage"]["_len"]
-    assert stored_after == stored_before * EXTENDED // 4
+    rows_before, rows_after = (
+        state["agent"]["learner"]["buffer"]["_storage"]["_storage"]["observation"][
+            : state["agent"]["learner"]["buffer"]["_storage"]["_len"]
+        ]
+        for state in (before, after)
+    )
+    assert rows_after.shape[0] == rows_before.shape[0] * EXTENDED // 4
+    assert torch.equal(rows_after[: rows_before.shape[0]], rows_before)  # every stored transition kept
     assert json.loads((runs.root / "extended" / "summary.json").read_text())["algo"] == "ipdqn"
 
 

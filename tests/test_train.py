@@ -34,10 +34,20 @@ def test_one_method_of_each_kind_writes_its_run_directory(tmp_path, algo):
         assert all(torch.isfinite(v).all() for v in state["agent"]["learner"]["loss"].values())
 
 
+def stored_observations(state) -> torch.Tensor:
+    """The observations the replay storage holds, up to its length."""
+    storage = state["agent"]["learner"]["buffer"]["_storage"]
+    return storage["_storage"]["observation"][: storage["_len"]]
+
+
 def test_resume_with_a_larger_budget_continues(tmp_path):
+    """The replay buffer grows with the budget and keeps every stored transition (the storage
+    of the old capacity used to stay, the writer overwriting its first rows)."""
     ris_train.train(config("algo=ipdqn", "trainer.generations=2"), tmp_path)
-    stored = load(tmp_path)["agent"]["learner"]["buffer"]["_storage"]["_len"]
+    before = stored_observations(load(tmp_path))
     ris_train.train(config("algo=ipdqn", "trainer.generations=3", f"resume={tmp_path}"), tmp_path)
     state = load(tmp_path)
     assert state["generation"] == 3 and [row["generation"] for row in state["history"]] == [1, 2, 3]
-    assert state["agent"]["learner"]["buffer"]["_storage"]["_len"] == stored * 3 // 2
+    after = stored_observations(state)
+    assert after.shape[0] == before.shape[0] * 3 // 2
+    assert torch.equal(after[: before.shape[0]], before)
