@@ -17,6 +17,26 @@ from .replay import buffer_state_dict, load_buffer_state_dict
 VALUE_LOSS_NAMES = ("loss_value", "loss")
 
 
+class PolyakUpdate(SoftUpdate):
+    """TorchRL's ``SoftUpdate`` (Eqs. 36-37: theta' <- tau theta + (1 - tau) theta'), every
+    target moved by one ``torch._foreach_lerp_`` call instead of one call per tensor."""
+
+    def step(self) -> None:
+        if not self.initialized:
+            raise RuntimeError("PolyakUpdate must be initialized (init_()) before step()")
+        for name in self._target_names:  # TorchRL's bookkeeping of the target parameters
+            getattr(self.loss_module, name)
+        sources, targets = [], []
+        for key, params in self._sources.items():  # per network: a TensorDict of its parameters
+            target = self._targets.get(f"target_{key}")
+            for name in params.keys(True, True):
+                if target[name].requires_grad:
+                    raise RuntimeError("the target parameter is part of a graph.")
+                sources.append(params[name].data)
+                targets.append(target[name].data)
+        torch._foreach_lerp_(targets, sources, 1 - self.eps)
+
+
 class Learner:
     """Gradient steps of ``loss`` on batches of ``buffer``.
 
@@ -54,7 +74,7 @@ class Learner:
         if grad_clip is not None and not grad_clip > 0:
             raise ValueError(f"grad_clip={grad_clip} is invalid: allowed > 0 or None")
         self.loss, self.optimizers, self.buffer, self.grad_clip = loss, list(optimizers), buffer, grad_clip
-        self.target_updater = SoftUpdate(loss, tau=tau)
+        self.target_updater = PolyakUpdate(loss, tau=tau)
         self.prioritized = isinstance(buffer.sampler, PrioritizedSampler)
         self.beta_schedule = None
         if self.prioritized and beta_steps is not None:
@@ -71,10 +91,10 @@ class Learner:
         value_params = getattr(loss, "critic_network_params", None)
         if value_params is None:
             value_params = loss.value_network_params
-        optimizers = [torch.optim.Adam(value_params.values(True, True), lr=critic_lr)]
+        optimizers = [torch.optim.Adam(value_params.values(True, True), lr=critic_lr, foreach=True)]
         actor_params = getattr(loss, "actor_network_params", None)
         if actor_params is not None and actor_lr is not None:
-            optimizers.insert(0, torch.optim.Adam(actor_params.values(True, True), lr=actor_lr))
+            optimizers.insert(0, torch.optim.Adam(actor_params.values(True, True), lr=actor_lr, foreach=True))
         return cls(loss, optimizers, buffer, **kwargs)
 
     def store(self, batch: TensorDictBase, reward: torch.Tensor | None = None) -> None:
@@ -84,7 +104,8 @@ class Learner:
         transitions = batch.select(*self.loss.in_keys, strict=False)
         if reward is not None:
             transitions["next", "reward"] = reward
-        self.buffer.extend(transitions.reshape(-1))
+        # detached: a rollout taken with gradients enabled would tie the storage to the actor's graph
+        self.buffer.extend(transitions.detach().reshape(-1))
 
     def update(self, batch: TensorDictBase) -> dict[str, float]:
         """One gradient step on ``batch`` (see the class docstring); the loss values as floats

@@ -99,3 +99,27 @@ def test_state_dict_round_trip_continues_identically():
     fresh.load_state_dict(state)
     assert fresh.learn(4) == expected
     assert float(fresh.buffer.sampler.beta) == pytest.approx(0.4 + 7 * 0.6 / 50)
+
+
+def test_polyak_targets_move_by_tau_toward_the_networks():
+    """Eqs. 36-37: theta' <- tau theta + (1 - tau) theta' for every target parameter, the same
+    numbers as TorchRL's per-tensor SoftUpdate."""
+    learner = make_learner(prioritized=False, tau=0.1)
+    loss = learner.loss
+    names = ("actor_network_params", "critic_network_params")
+    trained = {name: [k for k, p in getattr(loss, name).items(True, True) if p.requires_grad] for name in names}
+    with torch.no_grad():  # move the networks away from their targets
+        for name in names:
+            for key in trained[name]:
+                getattr(loss, name)[key].add_(torch.randn_like(getattr(loss, name)[key]))
+    expected = {
+        name: {
+            k: 0.9 * getattr(loss, f"target_{name}")[k] + 0.1 * getattr(loss, name)[k].detach() for k in trained[name]
+        }
+        for name in names
+    }
+    learner.target_updater.step()
+    for name in names:
+        assert trained[name]
+        for key, want in expected[name].items():
+            torch.testing.assert_close(getattr(loss, f"target_{name}")[key], want, rtol=1e-6, atol=1e-7)
