@@ -12,7 +12,7 @@ defaults:
 
 seed: 0
 device: cpu
-threads: null           # torch intra-op threads (null: torch's default; experiments use 1 per run)
+threads: 1              # torch intra-op threads; 1 per run (benchmarks/threads.py: 2 threads gain 1.5x idle but lose 6x beside one busy process); null: torch's default
 resume: null             # a run directory (or checkpoint file) to continue
 
 hydra:
