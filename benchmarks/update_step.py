@@ -98,8 +98,10 @@ def main() -> None:
     torch.manual_seed(0)
     base = OmegaConf.load(f"{CONF}/algo/ipdqn.yaml")
     env = RISUAVEnv(SystemConfig(phase="optimal"), batch_size=(11,), seed=0)
-    print(f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), batch {args.batch}, networks "
-          f"{list(base.hidden_sizes)}, {args.updates} updates\n")
+    print(
+        f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), batch {args.batch}, networks "
+        f"{list(base.hidden_sizes)}, {args.updates} updates\n"
+    )
     print("| critic | Learner.update (ms) | plain PyTorch (ms) | ratio |")
     print("| --- | --- | --- | --- |")
     for multipass in (False, True):
