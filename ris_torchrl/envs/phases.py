@@ -63,17 +63,18 @@ def optimal_phases(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> 
     theta = torch.angle(cascade)  # (..., M)
     start = torch.round(-theta / step).long() % n_levels  # levels at psi = 0
     unit = _levels(bits, cascade.device)
-    total0 = h_direct + (cascade * unit[start]).sum(-1)
+    aligned = cascade * unit[start]  # c_m e^{i phi_m} at psi = 0
+    total0 = h_direct + aligned.sum(-1)
 
     offset = torch.remainder(theta + 0.5 * step, step)  # first breakpoint of each element
     order = offset.argsort(-1)
     rank = torch.empty_like(order).scatter_(
         -1, order, torch.arange(m, device=order.device).expand_as(order).contiguous()
     )
-    crossing = torch.arange(n_levels, device=cascade.device)[:, None]
-    before = (start[..., None, :] + crossing) % n_levels  # (..., L, M): level before crossing j
-    deltas = cascade[..., None, :] * (unit[(before + 1) % n_levels] - unit[before])
-    deltas = deltas.gather(-1, order[..., None, :].expand_as(deltas))  # block j, elements in order
+    # crossing j moves element m from level start + j to start + j + 1, which adds
+    # c_m e^{i (start + j) step} (e^{i step} - 1) = aligned_m turn_j to the total
+    turn = unit[:, None] * (unit[1 % n_levels] - unit[0])  # (L, 1)
+    deltas = aligned.gather(-1, order)[..., None, :] * turn  # (..., L, M): block j, elements in order
     sums = total0[..., None] + deltas.flatten(-2).cumsum(-1)
     best = sums.abs().argmax(-1, keepdim=True)  # index of the last breakpoint crossed
     crossed = (torch.div(best - rank, m, rounding_mode="floor") + 1).clamp(0, n_levels)
