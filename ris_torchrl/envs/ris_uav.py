@@ -254,8 +254,12 @@ class RISUAVEnv(EnvBase):
     def _ris_links(self) -> None:
         """Cache the parts of the RIS-IoTD links that only depend on the layout (Eq. 4), for every
         RIS: LoS parts (..., R, N, M), scattering scales (..., R, N), and each device's serving RIS
-        (..., N) (Remark 1). Recomputed only when the layout changes."""
-        devices = channels.with_height(self.device_positions, 0.0)
+        (..., N) (Remark 1). Recomputed only when the layout changes. With the fixed layout every
+        env shares them, cached once without the batch dimensions."""
+        positions = self.device_positions
+        if not self.config.resample_layout:
+            positions = positions.reshape(-1, *positions.shape[-2:])[0]  # (N, 2), the same in every env
+        devices = channels.with_height(positions, 0.0)
         ris = self.ris_positions.view(-1, *(1,) * (devices.dim() - 2), 3)  # (R, ..., 3)
         los, scale = channels.ris_device_components(ris, devices.unsqueeze(0), self.config)
         self._ris_los = los.movedim(0, -3)
@@ -276,23 +280,34 @@ class RISUAVEnv(EnvBase):
         h_direct = channels.direct_channel(
             channels.distance(uav[..., None, :], devices), channels.complex_normal((*shape, n), gen, dev), cfg
         )
-        serving = self._serving.expand(*shape, n).gather(-1, scheduled[..., None]).squeeze(-1)  # (...)
-        h_ur = channels.uav_ris_channel(uav, self.ris_positions[serving], cfg)  # (..., M)
-        los = self._ris_los.expand(*shape, *self._ris_los.shape[-3:])
-        los = los.gather(-3, serving[..., None, None, None].expand(*shape, 1, n, m)).squeeze(-3)  # (..., N, M)
-        scale = self._ris_scale.expand(*shape, *self._ris_scale.shape[-2:])
-        scale = scale.gather(-2, serving[..., None, None].expand(*shape, 1, n)).squeeze(-2)  # (..., N)
-
         pick = scheduled[..., None]
-        h_rd = los.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2) + scale.gather(
-            -1, pick
-        ) * channels.complex_normal((*shape, m), gen, dev)
+        shared = not cfg.resample_layout  # one layout: links (R, N, M), (R, N), serving (N,)
+        if shared:
+            serving = self._serving[scheduled]  # (...)
+            los_scheduled = self._ris_los[serving, scheduled]  # (..., M)
+            scale = self._ris_scale[serving]  # (..., N)
+        else:
+            serving = self._serving.expand(*shape, n).gather(-1, pick).squeeze(-1)  # (...)
+            los = self._ris_los.expand(*shape, *self._ris_los.shape[-3:])
+            los = los.gather(-3, serving[..., None, None, None].expand(*shape, 1, n, m)).squeeze(-3)  # (..., N, M)
+            los_scheduled = los.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2)
+            scale = self._ris_scale.expand(*shape, *self._ris_scale.shape[-2:])
+            scale = scale.gather(-2, serving[..., None, None].expand(*shape, 1, n)).squeeze(-2)  # (..., N)
+        h_ur = channels.uav_ris_channel(uav, self.ris_positions[serving], cfg)  # (..., M)
+
+        h_rd = los_scheduled + scale.gather(-1, pick) * channels.complex_normal((*shape, m), gen, dev)
         cascade = h_rd * h_ur  # c_m = h_RD[m] h_UR[m] of the scheduled device (Eq. 7), (..., M)
         h_direct_scheduled = h_direct.gather(-1, pick).squeeze(-1)
         reflection = phases.configure(cfg.phase, h_direct_scheduled, cascade, cfg.bits, cfg.ao_iters, gen)
 
         weights = h_ur * reflection  # h_UR[m] phi_m
-        reflected = (los @ weights[..., :, None]).squeeze(-1) + scale * torch.linalg.vector_norm(
+        if shared and len(self.ris_positions) == 1:  # one RIS: one product with its (N, M) links
+            reflected_los = weights @ self._ris_los[0].mT
+        elif shared:
+            reflected_los = (self._ris_los[serving] @ weights[..., :, None]).squeeze(-1)
+        else:
+            reflected_los = (los @ weights[..., :, None]).squeeze(-1)
+        reflected = reflected_los + scale * torch.linalg.vector_norm(
             weights, dim=-1, keepdim=True
         ) * channels.complex_normal((*shape, n), gen, dev)
         reflected = reflected.scatter(-1, pick, (cascade * reflection).sum(-1, keepdim=True))
