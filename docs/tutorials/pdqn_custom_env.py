@@ -10,9 +10,10 @@ The recipe, in a plain TorchRL loop:
 4. learn with ``PDQNLoss`` through a ``Learner`` (the update step of ``ris-train``): two Adam
    optimisers, soft target updates, the new priorities written back, beta annealed to 1.
 
-Run ``python docs/tutorials/pdqn_custom_env.py --frames 20000`` (a few minutes on a CPU; the
-greedy return rises from about -1.3 for random actions to about 2); add ``--multipass`` for
-MP-DQN.
+Run ``python docs/tutorials/pdqn_custom_env.py --frames 20000`` (about a minute on one CPU core;
+random actions score about -1.3); add ``--multipass`` for MP-DQN. Measured 2026-12-13 with
+20,000 frames, the greedy return reached 1.73 and 1.64 with ``--seed 1`` and ``--seed 2``, but
+stayed at -1.54 with seed 0: one run of a small task can fail, so compare methods over seeds.
 """
 
 from __future__ import annotations
