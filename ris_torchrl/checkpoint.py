@@ -28,7 +28,8 @@ class RunFileError(ValueError):
     message names the file (one line)."""
 
 
-def _reason(error: BaseException) -> str:
+def error_line(error: BaseException) -> str:
+    """One line for an exception: its type and the first line of its message."""
     lines = str(error).strip().splitlines()
     return f"{type(error).__name__}: {lines[0]}" if lines else type(error).__name__
 
@@ -76,7 +77,7 @@ def load(path: str | Path) -> dict:
     try:
         state = torch.load(file, weights_only=True, map_location="cpu")
     except Exception as error:  # truncated, not a torch file, or unsafe objects
-        raise RunFileError(f"{file} is not a readable checkpoint ({_reason(error)})") from error
+        raise RunFileError(f"{file} is not a readable checkpoint ({error_line(error)})") from error
     missing = [key for key in CHECKPOINT_KEYS if not isinstance(state, dict) or key not in state]
     if missing:
         raise RunFileError(f"{file} is not a ris-train checkpoint (missing: {', '.join(missing)})")
@@ -89,7 +90,7 @@ def load_config(run_dir: str | Path) -> DictConfig:
     try:
         config = OmegaConf.load(file)
     except Exception as error:
-        raise RunFileError(f"{file} is not a readable config ({_reason(error)})") from error
+        raise RunFileError(f"{file} is not a readable config ({error_line(error)})") from error
     if not isinstance(config, DictConfig) or not {"env", "algo", "trainer"} <= set(config):
         raise RunFileError(f"{file} is not a ris-train config (it needs the env, algo and trainer sections)")
     return config

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import copy
 import csv
+import io
 import json
 import math
 import random
@@ -151,7 +152,8 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             GlobalRNGState().load_state_dict(state["global_rng"])
         except (KeyError, RuntimeError, TypeError, ValueError) as error:  # another config's networks or layout
             file = checkpoint.find_checkpoint(cfg.resume)
-            raise checkpoint.RunFileError(f"{file} does not fit this run's config ({_first_line(error)})") from error
+            reason = checkpoint.error_line(error)
+            raise checkpoint.RunFileError(f"{file} does not fit this run's config ({reason})") from error
         start, history = state["generation"], state["history"]
         selected = {
             **state["selection"],
@@ -279,11 +281,6 @@ class TrainingDiverged(RuntimeError):
     """A loss or a parameter became NaN or infinite; the last checkpoint on disk is the last good one."""
 
 
-def _first_line(error: BaseException) -> str:
-    lines = str(error).strip().splitlines()
-    return lines[0] if lines else type(error).__name__
-
-
 def check_finite(learner, losses: dict[str, float], generation: int, run_dir: Path, saved: int | None) -> None:
     """Raise `TrainingDiverged` naming the generation and the loss (or the parameters) that left
     the finite numbers; the run stops before its next checkpoint could store them (``saved``: the
@@ -338,12 +335,11 @@ def finish(run_dir: Path, name: str, summary: dict, rollout, env, history: list[
 def write_metrics(run_dir: Path, history: list[dict]) -> None:
     """Rewrite metrics.csv from the whole history (columns: the union of the rows' keys)."""
     columns = list(dict.fromkeys(key for row in history for key in row))
-    temporary = run_dir / ".metrics.csv.tmp"
-    with temporary.open("w", newline="") as stream:
-        writer = csv.DictWriter(stream, columns)
-        writer.writeheader()
-        writer.writerows(history)
-    temporary.replace(run_dir / "metrics.csv")
+    text = io.StringIO()
+    writer = csv.DictWriter(text, columns)
+    writer.writeheader()
+    writer.writerows(history)
+    checkpoint.write_text_atomic(run_dir / "metrics.csv", text.getvalue())
 
 
 def make_logger(cfg: DictConfig, run_dir: Path):
@@ -377,7 +373,7 @@ def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
         merged = OmegaConf.merge(cfg, original, OmegaConf.from_dotlist(given))
     except Exception as error:  # a hand-edited config.yaml that no longer fits the schema
         raise checkpoint.RunFileError(
-            f"{run_dir / checkpoint.CONFIG_NAME} does not fit ris-train's config ({_first_line(error)})"
+            f"{run_dir / checkpoint.CONFIG_NAME} does not fit ris-train's config ({checkpoint.error_line(error)})"
         ) from error
     merged.resume = str(run_dir)
     return merged, run_dir
