@@ -137,5 +137,6 @@ def build_agent(algo: DictConfig, env, buffer, *, anneal_frames: int, beta_steps
         tau=algo.tau,
         grad_clip=algo.grad_clip,
         beta_steps=beta_steps,
+        n_steps=algo.n_steps,
     )
     return Agent(actor=actor, critic=critic, policy=policy, exploration=exploration, learner=learner)

@@ -7,6 +7,7 @@ from __future__ import annotations
 import torch
 from tensordict import TensorDictBase
 from torchrl.data import ReplayBuffer
+from torchrl.data.postprocs import MultiStep
 from torchrl.data.replay_buffers.samplers import PrioritizedSampler
 from torchrl.data.replay_buffers.scheduler import LinearScheduler
 from torchrl.objectives import LossModule, SoftUpdate
@@ -40,7 +41,10 @@ class PolyakUpdate(SoftUpdate):
 class Learner:
     """Gradient steps of ``loss`` on batches of ``buffer``.
 
-    `store` keeps the keys the loss reads (``loss.in_keys``). `update` takes one step: every
+    `store` keeps the keys the loss reads (``loss.in_keys``); with ``n_steps`` > 1 it stores
+    n-step transitions (TorchRL's ``MultiStep``: the discounted sum of the next n rewards and the
+    observation n slots later, fewer at the episode's end; the loss's TD(0) target then discounts
+    by gamma^n through ``steps_to_next_obs``). `update` takes one step: every
     optimiser steps on the sum of the losses (each loss moves only its own network, Eqs. 34-35),
     each optimiser's gradient norm clipped to ``grad_clip``, then the Polyak targets (Eqs. 36-37).
     With a prioritised buffer, `learn` also writes the new priorities (Eq. 31) and moves beta one
@@ -54,6 +58,7 @@ class Learner:
         tau: Polyak rate of the target networks.
         grad_clip: largest gradient norm per optimiser (None: no clipping).
         beta_steps: updates over which beta reaches 1 (None: beta stays as built).
+        n_steps: transitions span this many slots (1: the one-step transitions of Eq. 34).
 
     Examples:
         >>> learner = Learner.adam(loss, buffer, critic_lr=1e-3, actor_lr=1e-4, tau=0.01, grad_clip=10.0)
@@ -70,10 +75,15 @@ class Learner:
         tau: float,
         grad_clip: float | None = None,
         beta_steps: int | None = None,
+        n_steps: int = 1,
     ):
         if grad_clip is not None and not grad_clip > 0:
             raise ValueError(f"grad_clip={grad_clip} is invalid: allowed > 0 or None")
+        if not (isinstance(n_steps, int) and n_steps >= 1):
+            raise ValueError(f"n_steps={n_steps!r} is invalid: allowed an integer >= 1")
         self.loss, self.optimizers, self.buffer, self.grad_clip = loss, list(optimizers), buffer, grad_clip
+        gamma = float(loss.value_estimator.gamma)  # the n-step sums discount as the loss does
+        self.multi_step = MultiStep(gamma, n_steps) if n_steps > 1 else None
         self.target_updater = PolyakUpdate(loss, tau=tau)
         self.prioritized = isinstance(buffer.sampler, PrioritizedSampler)
         self.beta_schedule = None
@@ -98,12 +108,15 @@ class Learner:
         return cls(loss, optimizers, buffer, **kwargs)
 
     def store(self, batch: TensorDictBase, reward: torch.Tensor | None = None) -> None:
-        """Add every transition of ``batch`` (any batch shape) to the buffer, with the keys the
-        loss reads; ``reward`` (same shape as ``batch["next", "reward"]``) replaces the reward the
-        learner sees (e.g. shaped or scaled), ``batch`` itself is left unchanged."""
+        """Add every transition of ``batch`` to the buffer, with the keys the loss reads;
+        ``reward`` (same shape as ``batch["next", "reward"]``) replaces the reward the learner
+        sees (e.g. shaped or scaled), ``batch`` itself is left unchanged. Any batch shape; with
+        ``n_steps`` > 1 the last dimension is time, in order (e.g. a collector's (envs, T) batch)."""
         transitions = batch.select(*self.loss.in_keys, strict=False)
         if reward is not None:
             transitions["next", "reward"] = reward
+        if self.multi_step is not None:
+            transitions = self.multi_step(transitions).select(*self.loss.in_keys, "steps_to_next_obs", strict=False)
         # detached: a rollout taken with gradients enabled would tie the storage to the actor's graph
         self.buffer.extend(transitions.detach().reshape(-1))
 

@@ -65,6 +65,7 @@ LEARNER = {
         "a non-empty list of integers in [1, 65536]",
     ),
     "gamma": (number(0, 1, high_open=True), "a number in [0, 1)"),
+    "n_steps": (integer(1, 1024), "an integer in [1, 1024]"),
     "reward_scale": (number(0, BIG, low_open=True), f"a number in (0, {BIG:g}]"),
     "aoi_shaping": (boolean, "true or false"),
     "tau": (number(0, 1, low_open=True), "a number in (0, 1]"),

@@ -26,6 +26,7 @@ EXPERIMENTS = {
     "emax": "sweep.png",
     "trajectory": "trajectory.png",
     "pareto": "pareto.png",
+    "ablation": "bars.png",
 }  # smoke/phases runs in test_docs.py::test_reproduce, through the reproduce tutorial
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
@@ -45,6 +46,48 @@ def test_full_experiments_sweep_seeds_and_methods():
     assert set(params["algo"].split(",")) == {"ipdqn", "gapdqn", "pdqn", "mpdqn", "pddpg", "random", "fixed", "greedy"}
     assert len(compose("+experiment=zmin")["hydra"]["sweeper"]["params"]["env.z_min"].split(",")) >= 5
     assert "ipdqn_no_eh" in compose("+experiment=emax")["hydra"]["sweeper"]["params"]["algo"]
+
+
+def flat(node: dict, prefix: str = "") -> dict:
+    """``{"a.b": value}`` for a nested dict."""
+    items = {}
+    for key, value in node.items():
+        if isinstance(value, dict):
+            items.update(flat(value, f"{prefix}{key}."))
+        else:
+            items[f"{prefix}{key}"] = value
+    return items
+
+
+ABLATION_CHANGES = {  # each row of the ablation: exactly these settings differ from AO-IPDQN as shipped
+    "absolute_moves": {"env.move_frame": "absolute", "algo.actor_trains": "all"},
+    "whole_window_upload": {"env.energy_accounting": "corrected"},
+    "paper_energy": {"env.energy_accounting": "paper"},
+    "uniform_exploration": {"algo.explore_params": "uniform", "algo.param_noise_std": 0.1},
+    "mid_range_charge": {"algo.initial_delta": None},
+    "no_shaping": {"algo.aoi_shaping": False},
+    "actor_all_params": {"algo.actor_trains": "all"},
+    "no_offsets": {"env.observe_offsets": False},
+    "corner_starts": {"trainer.exploring_starts": False},
+}
+
+
+def test_ablation_switches_back_one_deviation_per_row():
+    sweep = compose("+experiment=ablation")["hydra"]["sweeper"]["params"]
+    assert sweep["ablation"].split(",") == ["none", *ABLATION_CHANGES] and sweep["seed"] == "range(5)"
+
+    def settings(row: str) -> dict:
+        config = compose("+experiment=ablation", f"ablation={row}")
+        return flat({part: config[part] for part in ("env", "algo", "trainer")})
+
+    shipped = settings("none")
+    default = flat({part: compose("algo=ipdqn")[part] for part in ("env", "algo")})
+    assert {key: shipped[key] for key in default} == default  # the first row is the shipped method
+    for row, changes in ABLATION_CHANGES.items():
+        config = settings(row)
+        changed = {key: config[key] for key in config if config[key] != shipped[key] and key != "algo.name"}
+        assert changed == changes, row
+        assert config["algo.name"] == "ipdqn-" + row.replace("_", "-")
 
 
 def test_slurm_launcher_is_one_override_away():

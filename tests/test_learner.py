@@ -40,6 +40,31 @@ def test_store_keeps_the_loss_keys_and_leaves_the_batch_alone():
     assert (batch == before).all()
 
 
+def test_n_step_store_sums_discounted_rewards_up_to_the_episode_end():
+    """Episodes of 5 slots, n = 3, gamma 0.9: reward r_t + 0.9 r_t+1 + 0.81 r_t+2 (fewer terms at
+    the end), next observation 3 slots on (the last one at the end), and a TD target discounted
+    by gamma^k with k the slots spanned."""
+    learner = make_learner(prioritized=False, n_steps=3)
+    batch = random_transitions(*SPECS, 10).reshape(2, 5)
+    obs = torch.arange(10.0).reshape(2, 5, 1).expand_as(batch["observation"])
+    batch["observation"], batch["next", "observation"] = obs, obs + 1
+    batch["next", "done"][:, -1] = True
+    reward = batch["next", "reward"].squeeze(-1)
+    learner.store(batch)
+    stored = learner.buffer[:]
+    spans = torch.tensor([3, 3, 3, 2, 1]).repeat(2)
+    expected = torch.stack([sum(0.9**i * reward[:, t + i] for i in range(3) if t + i < 5) for t in range(5)], -1)
+    torch.testing.assert_close(stored["next", "reward"].squeeze(-1), expected.reshape(10))
+    torch.testing.assert_close(stored["steps_to_next_obs"].squeeze(-1), spans)
+    torch.testing.assert_close(stored["next", "observation"][:, 0], stored["observation"][:, 0] + spans)
+    out = learner.loss(stored)
+    stored["steps_to_next_obs"] = torch.ones_like(stored["steps_to_next_obs"])
+    one_step = learner.loss(stored)
+    assert not torch.allclose(out["target_value"], one_step["target_value"])  # gamma^k, not gamma
+    with pytest.raises(ValueError, match="n_steps=0 is invalid"):
+        make_learner(n_steps=0)
+
+
 def test_update_steps_both_networks_and_moves_the_targets():
     learner = make_learner(prioritized=False)
     learner.store(random_transitions(*SPECS, 64))

@@ -2,6 +2,7 @@
 
 import itertools
 
+import numpy as np
 import pytest
 import torch
 
@@ -39,6 +40,36 @@ def test_ao_below_optimal_below_bound(bits):
     assert torch.all(ao <= opt * (1 + 1e-5))
     assert torch.all(opt <= bound * (1 + 1e-5))
     assert ao.mean() > 0.9 * opt.mean()
+
+
+def ao_reference(h0, c, start, bits, iters):
+    """Algorithm 3 as printed, one receiver and one element at a time in NumPy complex128: each
+    element takes the level of largest amplitude (all 2^b tried), until a sweep changes nothing."""
+    units = np.exp(2j * np.pi * np.arange(2**bits) / 2**bits)
+    result = start.copy()
+    for r in range(len(h0)):
+        levels = result[r]
+        for _ in range(iters):
+            changed = False
+            for m in range(len(levels)):
+                rest = h0[r] + (c[r] * units[levels]).sum() - c[r, m] * units[levels[m]]
+                best = int(np.abs(rest + c[r, m] * units).argmax())
+                changed |= best != levels[m]
+                levels[m] = best
+            if not changed:
+                break
+    return result
+
+
+@pytest.mark.parametrize("bits", [1, 2, 3])
+@pytest.mark.parametrize("at_once_elements", [0, phases.AT_ONCE_ELEMENTS, 10**9])
+def test_ao_equals_the_element_by_element_ascent(bits, at_once_elements):
+    """The fast schedules (fixed points leave, later sweeps at once) give Algorithm 3's levels."""
+    h0, c = draw(48, 32, seed=30 + bits)
+    ao = phases.ao_phases(h0, c, bits, 5, torch.Generator().manual_seed(bits), at_once_elements)
+    start = torch.randint(2**bits, c.shape, generator=torch.Generator().manual_seed(bits)).numpy()
+    reference = ao_reference(h0.numpy().astype(complex), c.numpy().astype(complex), start, bits, 5)
+    assert np.array_equal(ao.numpy(), reference)
 
 
 @pytest.mark.parametrize("bits", [1, 2, 3])

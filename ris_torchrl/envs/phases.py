@@ -18,8 +18,18 @@ def _levels(bits: int, device) -> torch.Tensor:
     return phase_shifts(torch.arange(2**bits, device=device), bits)
 
 
+# A later AO-RIS sweep over at most this many (row, element) pairs evaluates every element at once;
+# above it the element-by-element pass is cheaper (benchmarks/ao_ris.py).
+AT_ONCE_ELEMENTS = 4096
+
+
 def ao_phases(
-    h_direct: torch.Tensor, cascade: torch.Tensor, bits: int, iters: int = 5, generator: torch.Generator | None = None
+    h_direct: torch.Tensor,
+    cascade: torch.Tensor,
+    bits: int,
+    iters: int = 5,
+    generator: torch.Generator | None = None,
+    at_once_elements: int = AT_ONCE_ELEMENTS,
 ) -> torch.Tensor:
     """AO-RIS, the paper's Algorithm 3: element-wise coordinate ascent from a random start.
 
@@ -27,25 +37,74 @@ def ao_phases(
     others fixed; stops after ``iters`` sweeps or when a sweep changes no element anywhere.
     With the rest r of the sum fixed, abs(r + c_m e^{j phi})^2 = abs(r)^2 + abs(c_m)^2 + 2 Re(conj(r) c_m e^{j phi}),
     so the best level is the one nearest arg(r) - arg(c_m). Cost O(iters M).
+
+    Same result, fewer steps: a receiver whose sweep changed nothing is at a fixed point and
+    leaves the ascent. After the first sweep few elements change, so a later sweep over few
+    receivers evaluates all elements against the current sum at once and applies the first one
+    that changes (the elements before it keep their levels, so the sum they saw is the same),
+    then goes on after it: one step per change instead of one per element. A later sweep runs
+    that way while its receivers times M is at most ``at_once_elements`` (0: never).
     """
-    n_levels = 2**bits
+    n_levels, m = 2**bits, cascade.shape[-1]
     step = 2.0 * math.pi / n_levels
-    unit = _levels(bits, cascade.device)
-    levels = list(torch.randint(n_levels, cascade.shape, generator=generator, device=cascade.device).unbind(-1))
-    coefficients, angles = list(cascade.unbind(-1)), list(torch.angle(cascade).unbind(-1))
-    chosen = [c * unit[level] for c, level in zip(coefficients, levels)]
-    total = h_direct + torch.stack(chosen, -1).sum(-1)
-    for _ in range(iters):
-        changed = torch.zeros((), dtype=torch.bool, device=cascade.device)
-        for m, (c, angle) in enumerate(zip(coefficients, angles)):
-            rest = total - chosen[m]
-            best = torch.round((torch.angle(rest) - angle) / step).long() % n_levels
-            changed |= (best != levels[m]).any()
-            levels[m], chosen[m] = best, c * unit[best]
-            total = rest + chosen[m]
-        if not changed:
+    levels = torch.randint(n_levels, cascade.shape, generator=generator, device=cascade.device).reshape(-1, m)
+    options = (cascade[..., None] * _levels(bits, cascade.device)).reshape(-1, m, n_levels)  # c_m e^{j phi_l}
+    offsets = (torch.angle(cascade) / step).reshape(-1, m)
+    chosen = options.gather(-1, levels[..., None]).squeeze(-1)
+    total = h_direct.reshape(-1) + chosen.sum(-1)
+    ascent = (levels, chosen, total, options, offsets, step, n_levels)
+    moving = torch.arange(levels.shape[0], device=cascade.device)  # receivers not yet at a fixed point
+    for sweep in range(iters):
+        if not moving.numel():
             break
-    return torch.stack(levels, -1)
+        at_once = sweep > 0 and moving.numel() * m <= at_once_elements
+        moving = (_sweep_at_once if at_once else _sweep_in_order)(moving, *ascent)
+    return levels.reshape(cascade.shape)
+
+
+def _best_levels(rest, offsets, step: float, n_levels: int) -> torch.Tensor:
+    """The level nearest arg(rest) - arg(c_m), for each element of ``offsets`` = arg(c_m) / step."""
+    return torch.round(torch.angle(rest).div_(step).sub_(offsets)).long().remainder_(n_levels)
+
+
+def _sweep_in_order(rows, levels, chosen, total, options, offsets, step, n_levels) -> torch.Tensor:
+    """One sweep of ``rows``, element after element, in place; returns the rows that changed."""
+    everything = rows.numel() == levels.shape[0]
+    pick = (lambda x: x) if everything else (lambda x: x[rows])
+    row_total, row_levels, row_options, row_offsets = pick(total), pick(levels), pick(options), pick(offsets)
+    parts, new = list(pick(chosen).unbind(-1)), []
+    for k in range(levels.shape[-1]):
+        rest = row_total - parts[k]
+        best = _best_levels(rest, row_offsets[:, k], step, n_levels)
+        new.append(best)
+        parts[k] = row_options[:, k].gather(-1, best[:, None]).squeeze(-1)
+        row_total = rest + parts[k]
+    new = torch.stack(new, -1)
+    changed = (new != row_levels).any(-1)
+    levels[rows], chosen[rows], total[rows] = new, torch.stack(parts, -1), row_total
+    return rows[changed]
+
+
+def _sweep_at_once(rows, levels, chosen, total, options, offsets, step, n_levels) -> torch.Tensor:
+    """One sweep of ``rows``: every element's best level against the current sum at once, the
+    first change after each row's position applied, until no row changes further; in place."""
+    elements = torch.arange(levels.shape[-1], device=levels.device)
+    position = torch.zeros_like(rows)
+    changed = []
+    while rows.numel():
+        rest = total[rows, None] - chosen[rows]
+        best = _best_levels(rest, offsets[rows], step, n_levels)
+        differs = (best != levels[rows]) & (elements >= position[:, None])
+        has = differs.any(-1)
+        rows, first, rest, best = rows[has], differs[has].int().argmax(-1), rest[has], best[has]
+        if rows.numel():
+            ids = torch.arange(rows.numel(), device=rows.device)
+            levels[rows, first] = best[ids, first]
+            chosen[rows, first] = options[rows, first, best[ids, first]]
+            total[rows] = rest[ids, first] + chosen[rows, first]
+            changed.append(rows)
+            position = first + 1
+    return torch.cat(changed).unique() if changed else rows
 
 
 def optimal_phases(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.Tensor:
