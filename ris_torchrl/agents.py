@@ -84,7 +84,10 @@ def build_dqn_loss(algo: DictConfig, env) -> tuple[TensorDictModule, TensorDictS
     actor = TensorDictModule(TowardDeviceRule(env), in_keys=["uav_position", "energy"], out_keys=[("action", "params")])
     n = env.config.n_devices
     q_net = MLP(
-        in_features=env.observation_spec["observation"].shape[-1], out_features=n, num_cells=list(algo.hidden_sizes)
+        in_features=env.observation_spec["observation"].shape[-1],
+        out_features=n,
+        num_cells=list(algo.hidden_sizes),
+        device=env.device,
     )
     # QValueActor cannot take a nested action key in TorchRL 0.14: its parts, composed by hand
     critic = TensorDictSequential(
@@ -99,8 +102,9 @@ def build_dqn_loss(algo: DictConfig, env) -> tuple[TensorDictModule, TensorDictS
 
 
 def build_agent(algo: DictConfig, env, buffer, *, anneal_frames: int, beta_steps: int | None = None) -> Agent:
-    """The agent of a learning method (``algo.kind`` pdqn, pddpg or dqn) on ``env``, learning
-    from ``buffer`` (beta annealed to 1 over ``beta_steps`` updates with a prioritised buffer)."""
+    """The agent of a learning method (``algo.kind`` pdqn, pddpg or dqn) on ``env`` (and on its
+    device), learning from ``buffer`` (beta annealed to 1 over ``beta_steps`` updates with a
+    prioritised buffer)."""
     scores_key = "action_scores" if algo.kind == "pddpg" else None
     exploration = HybridEGreedyModule(
         env.action_spec,
@@ -110,13 +114,14 @@ def build_agent(algo: DictConfig, env, buffer, *, anneal_frames: int, beta_steps
         param_noise_std=algo.param_noise_std,
         scores_key=scores_key,
         random_params=algo.explore_params == "uniform",
+        device=env.device,
     )
     if algo.kind == "dqn":
         actor, critic, loss = build_dqn_loss(algo, env)
         policy = TensorDictSequential(actor, critic)
     else:
         modules = build_modules(algo, env)
-        actor, critic, policy = modules.actor, modules.critic, modules.policy
+        actor, critic, policy = modules.actor.to(env.device), modules.critic.to(env.device), modules.policy
         if algo.kind == "pddpg":
             loss = PDDPGLoss(actor, critic, inverting_gradients=algo.inverting_gradients)
         else:
@@ -128,7 +133,7 @@ def build_agent(algo: DictConfig, env, buffer, *, anneal_frames: int, beta_steps
                 param_sizes=modules.layout.param_sizes,
                 trained_params=trained_params(algo, env),
             )
-    loss.make_value_estimator(gamma=algo.gamma)
+    loss.to(env.device).make_value_estimator(gamma=algo.gamma)
     learner = Learner.adam(
         loss,
         buffer,

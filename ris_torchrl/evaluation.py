@@ -39,12 +39,16 @@ def episode_summary(rollout: TensorDictBase) -> dict[str, float]:
 
 
 def evaluate(
-    make_policy: Callable[[RISUAVEnv], Callable], config: SystemConfig, episodes: int, seed: int
+    make_policy: Callable[[RISUAVEnv], Callable],
+    config: SystemConfig,
+    episodes: int,
+    seed: int,
+    device: torch.device | str = "cpu",
 ) -> tuple[dict, TensorDictBase, RISUAVEnv]:
-    """Roll ``episodes`` episodes (one batch, env seed ``seed``) of ``make_policy(env)`` in
-    deterministic exploration mode; returns `episode_summary`, the rollout
-    (episodes, T) and the env."""
-    env = RISUAVEnv(config, batch_size=(episodes,), seed=seed)
+    """Roll ``episodes`` episodes (one batch, env seed ``seed``, on ``device``) of
+    ``make_policy(env)`` in deterministic exploration mode; returns `episode_summary`, the
+    rollout (episodes, T) and the env."""
+    env = RISUAVEnv(config, batch_size=(episodes,), seed=seed, device=device)
     policy = make_policy(env)
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         rollout = env.rollout(config.n_slots, policy, break_when_any_done=True)

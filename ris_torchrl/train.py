@@ -95,7 +95,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
 
     if algo.kind == "heuristic":
         summary, rollout, env = evaluate(
-            heuristic_policy(algo.name, cfg.seed), system, trainer.eval_episodes, trainer.eval_seed
+            heuristic_policy(algo.name, cfg.seed), system, trainer.eval_episodes, trainer.eval_seed, cfg.device
         )
         history = [{"generation": 0, **{f"eval_{k}": v for k, v in summary.items()}}]
         return finish(run_dir, algo.name, summary, rollout, env, history)
@@ -114,6 +114,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         alpha=algo.alpha,
         beta=algo.beta,
         generator=torch.Generator().manual_seed(cfg.seed),
+        device=env.device,
     )
     agent = build_agent(
         algo, env, buffer, anneal_frames=anneal_frames, beta_steps=trainer.generations * trainer.updates_per_generation
@@ -236,12 +237,9 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
             if (generation + 1) % trainer.eval_every == 0 or generation + 1 == trainer.generations:
                 # the fittest actor on validation episodes (for selection) and on the evaluation ones
                 actor, critic = current()
-                validation, _, _ = evaluate(
-                    greedy_policy(agent, actor, critic), system, trainer.eval_episodes, trainer.validation_seed
-                )
-                summary, _, _ = evaluate(
-                    greedy_policy(agent, actor, critic), system, trainer.eval_episodes, trainer.eval_seed
-                )
+                policy = greedy_policy(agent, actor, critic)
+                validation, _, _ = evaluate(policy, system, trainer.eval_episodes, trainer.validation_seed, cfg.device)
+                summary, _, _ = evaluate(policy, system, trainer.eval_episodes, trainer.eval_seed, cfg.device)
                 row["val_return"] = validation["return"]
                 row.update({f"eval_{k}": summary[k] for k in ("aoi", "energy_per_slot", "upload_rate", "return")})
                 if validation["return"] > selected["val_return"]:
@@ -271,7 +269,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
         signal.signal(signal.SIGINT, signal.default_int_handler)
     save_checkpoint(trainer.generations)
     summary, rollout, eval_env = evaluate(
-        greedy_policy(agent, *returned()), system, trainer.eval_episodes, trainer.eval_seed
+        greedy_policy(agent, *returned()), system, trainer.eval_episodes, trainer.eval_seed, cfg.device
     )
     summary["selected_generation"] = selected["generation"]
     return finish(run_dir, algo.name, summary, rollout, eval_env, history)

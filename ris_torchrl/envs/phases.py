@@ -47,64 +47,74 @@ def ao_phases(
     """
     n_levels, m = 2**bits, cascade.shape[-1]
     step = 2.0 * math.pi / n_levels
-    levels = torch.randint(n_levels, cascade.shape, generator=generator, device=cascade.device).reshape(-1, m)
-    options = (cascade[..., None] * _levels(bits, cascade.device)).reshape(-1, m, n_levels)  # c_m e^{j phi_l}
-    offsets = (torch.angle(cascade) / step).reshape(-1, m)
-    chosen = options.gather(-1, levels[..., None]).squeeze(-1)
-    total = h_direct.reshape(-1) + chosen.sum(-1)
-    ascent = (levels, chosen, total, options, offsets, step, n_levels)
-    moving = torch.arange(levels.shape[0], device=cascade.device)  # receivers not yet at a fixed point
+    start = torch.randint(n_levels, cascade.shape, generator=generator, device=cascade.device)
+    # element-major layout (M, receivers): each element's step reads contiguous rows
+    levels = start.reshape(-1, m).T.contiguous()
+    coefficients = cascade.reshape(-1, m).T.contiguous()
+    offsets = torch.angle(coefficients) / step
+    unit = _levels(bits, cascade.device)
+    chosen = coefficients * unit[levels]  # c_m e^{j phi_m}
+    total = h_direct.reshape(-1) + chosen.sum(0)
+    ascent = (levels, chosen, total, coefficients, offsets, unit)
+    moving = torch.arange(levels.shape[1], device=cascade.device)  # receivers not yet at a fixed point
     for sweep in range(iters):
         if not moving.numel():
             break
         at_once = sweep > 0 and moving.numel() * m <= at_once_elements
         moving = (_sweep_at_once if at_once else _sweep_in_order)(moving, *ascent)
-    return levels.reshape(cascade.shape)
+    return levels.T.reshape(cascade.shape)
 
 
-def _best_levels(rest, offsets, step: float, n_levels: int) -> torch.Tensor:
+def _best_levels(rest, offsets, n_levels: int) -> torch.Tensor:
     """The level nearest arg(rest) - arg(c_m), for each element of ``offsets`` = arg(c_m) / step."""
-    return torch.round(torch.angle(rest).div_(step).sub_(offsets)).long().remainder_(n_levels)
+    return torch.round(torch.angle(rest).mul_(n_levels / (2.0 * math.pi)).sub_(offsets)).long().remainder_(n_levels)
 
 
-def _sweep_in_order(rows, levels, chosen, total, options, offsets, step, n_levels) -> torch.Tensor:
-    """One sweep of ``rows``, element after element, in place; returns the rows that changed."""
-    everything = rows.numel() == levels.shape[0]
-    pick = (lambda x: x) if everything else (lambda x: x[rows])
-    row_total, row_levels, row_options, row_offsets = pick(total), pick(levels), pick(options), pick(offsets)
-    parts, new = list(pick(chosen).unbind(-1)), []
-    for k in range(levels.shape[-1]):
+def _sweep_in_order(rows, levels, chosen, total, coefficients, offsets, unit) -> torch.Tensor:
+    """One sweep of the receivers ``rows``, element after element, in place; returns those that changed."""
+    everything = rows.numel() == levels.shape[1]
+    pick = (lambda x: x) if everything else (lambda x: x[:, rows])
+    row_total = total if everything else total[rows]
+    row_levels, row_coefficients, row_offsets = pick(levels), pick(coefficients), pick(offsets)
+    parts, new = list(pick(chosen)), []
+    for k in range(levels.shape[0]):
         rest = row_total - parts[k]
-        best = _best_levels(rest, row_offsets[:, k], step, n_levels)
+        best = _best_levels(rest, row_offsets[k], unit.numel())
         new.append(best)
-        parts[k] = row_options[:, k].gather(-1, best[:, None]).squeeze(-1)
+        parts[k] = row_coefficients[k] * unit[best]
         row_total = rest + parts[k]
-    new = torch.stack(new, -1)
-    changed = (new != row_levels).any(-1)
-    levels[rows], chosen[rows], total[rows] = new, torch.stack(parts, -1), row_total
+    new = torch.stack(new)
+    changed = (new != row_levels).any(0)
+    levels[:, rows], chosen[:, rows], total[rows] = new, torch.stack(parts), row_total
     return rows[changed]
 
 
-def _sweep_at_once(rows, levels, chosen, total, options, offsets, step, n_levels) -> torch.Tensor:
-    """One sweep of ``rows``: every element's best level against the current sum at once, the
-    first change after each row's position applied, until no row changes further; in place."""
-    elements = torch.arange(levels.shape[-1], device=levels.device)
+def _sweep_at_once(rows, levels, chosen, total, coefficients, offsets, unit) -> torch.Tensor:
+    """One sweep of the receivers ``rows``: every element's best level against the current sum at
+    once, the first change after each receiver's position applied, until none changes; in place."""
+    m = levels.shape[0]
+    row_levels, row_chosen, row_total = levels[:, rows], chosen[:, rows], total[rows]
+    row_coefficients, row_offsets = coefficients[:, rows], offsets[:, rows]
+    elements = torch.arange(m, device=levels.device)[:, None]
     position = torch.zeros_like(rows)
-    changed = []
-    while rows.numel():
-        rest = total[rows, None] - chosen[rows]
-        best = _best_levels(rest, offsets[rows], step, n_levels)
-        differs = (best != levels[rows]) & (elements >= position[:, None])
-        has = differs.any(-1)
-        rows, first, rest, best = rows[has], differs[has].int().argmax(-1), rest[has], best[has]
-        if rows.numel():
-            ids = torch.arange(rows.numel(), device=rows.device)
-            levels[rows, first] = best[ids, first]
-            chosen[rows, first] = options[rows, first, best[ids, first]]
-            total[rows] = rest[ids, first] + chosen[rows, first]
-            changed.append(rows)
-            position = first + 1
-    return torch.cat(changed).unique() if changed else rows
+    changed = torch.zeros_like(rows, dtype=torch.bool)
+    while True:
+        rest = row_total - row_chosen  # (M, rows)
+        best = _best_levels(rest, row_offsets, unit.numel())
+        differs = (best != row_levels) & (elements >= position)
+        has = differs.any(0)
+        if not has.any():
+            break
+        first = differs.int().argmax(0, keepdim=True)  # (1, rows): the first element that changes
+        level = torch.where(has, best.gather(0, first), row_levels.gather(0, first))
+        part = row_coefficients.gather(0, first) * unit[level]
+        row_levels.scatter_(0, first, level)
+        row_chosen.scatter_(0, first, part)
+        row_total = torch.where(has, (rest.gather(0, first) + part).squeeze(0), row_total)
+        position = torch.where(has, first.squeeze(0) + 1, m)
+        changed |= has
+    levels[:, rows], chosen[:, rows], total[rows] = row_levels, row_chosen, row_total
+    return rows[changed]
 
 
 def optimal_phases(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.Tensor:
