@@ -1,9 +1,10 @@
 """Env steps per second of the batched RISUAVEnv against a plain per-environment NumPy loop.
 
-    python benchmarks/env_throughput.py [--repeats 20]
+    python benchmarks/env_throughput.py [--repeats 20] [--threads 1]
 
-For each phase controller (``optimal``, ``ao``) and batch size (1, 16, 256, 1024) it times
-``env.step`` on random actions, and the same slot written as a loop over environments in NumPy
+For each phase controller (``optimal``, ``ao``) and batch size (1, 16, 256, 1024, 4096) it times
+the env the way a collector steps it (a fresh random action on the evolving state, then
+``step_and_maybe_reset``), and the same slot written as a loop over environments in NumPy
 (same channels, same controller, one environment at a time). Figures go to benchmarks/README.md.
 """
 
@@ -18,7 +19,7 @@ import torch
 
 from ris_torchrl import RISUAVEnv, SystemConfig
 
-BATCHES = (1, 16, 256, 1024)
+BATCHES = (1, 16, 256, 1024, 4096)
 
 
 # --- the plain baseline: one environment at a time, NumPy ---------------------------------------
@@ -144,19 +145,20 @@ def numpy_steps_per_second(cfg, env, envs, slots, rng):
 # --- the batched env ---------------------------------------------------------------------------
 def torch_steps_per_second(cfg, batch, repeats):
     env = RISUAVEnv(cfg, batch_size=(batch,), seed=0)
-    state = env.rand_action(env.reset())
-    env.step(state)  # warm-up
+    state = env.reset()
+    _, state = env.step_and_maybe_reset(env.rand_action(state))  # warm-up
     start = time.perf_counter()
     for _ in range(repeats):
-        env.step(state)
+        _, state = env.step_and_maybe_reset(env.rand_action(state))
     return batch * repeats / (time.perf_counter() - start)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20)
+    parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
-    torch.set_num_threads(torch.get_num_threads())
+    torch.set_num_threads(args.threads)
     print(f"torch {torch.__version__}, {torch.get_num_threads()} threads\n")
     print("| controller | batch | RISUAVEnv steps/s | NumPy loop steps/s | ratio |")
     print("| --- | --- | --- | --- | --- |")

@@ -43,7 +43,17 @@ def test_full_experiments_sweep_seeds_and_methods():
     assert "JoblibLauncher" in hydra["launcher"]["_target_"] and hydra["launcher"]["n_jobs"] == 2
     params = hydra["sweeper"]["params"]
     assert params["seed"] == "range(5)"
-    assert set(params["algo"].split(",")) == {"ipdqn", "gapdqn", "pdqn", "mpdqn", "pddpg", "random", "fixed", "greedy"}
+    assert set(params["algo"].split(",")) == {
+        "ipdqn",
+        "gapdqn",
+        "pdqn",
+        "mpdqn",
+        "pddpg",
+        "dqn",
+        "random",
+        "fixed",
+        "greedy",
+    }
     assert len(compose("+experiment=zmin")["hydra"]["sweeper"]["params"]["env.z_min"].split(",")) >= 5
     assert "ipdqn_no_eh" in compose("+experiment=emax")["hydra"]["sweeper"]["params"]["algo"]
 
@@ -90,10 +100,17 @@ def test_ablation_switches_back_one_deviation_per_row():
         assert config["algo.name"] == "ipdqn-" + row.replace("_", "-")
 
 
+@pytest.mark.parametrize("name", [n for n in EXPERIMENTS if n != "learning"] + ["phases"])
+def test_paper_experiments_run_at_the_default_budget_with_five_seeds(name):
+    config = compose(f"+experiment={name}")
+    assert config["trainer"]["generations"] == compose()["trainer"]["generations"]
+    assert config["hydra"]["sweeper"]["params"]["seed"] == "range(5)"
+
+
 def test_slurm_launcher_is_one_override_away():
     config = compose("+experiment=compare", "launcher=slurm")
     assert config["hydra"]["launcher"]["_target_"].endswith("SlurmLauncher")
-    assert config["threads"] == 1 and config["trainer"]["generations"] == 25
+    assert config["threads"] == 1 and config["trainer"]["generations"] == compose()["trainer"]["generations"]
 
 
 @pytest.mark.e2e

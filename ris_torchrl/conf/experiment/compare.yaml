@@ -4,8 +4,6 @@
 #   ris-train -m +experiment=compare   then   ris-report multirun/compare/<time>
 defaults:
   - /launcher: local
-trainer:
-  generations: 25
 report:
   figures: [bars, convergence]
   x: algo.name
@@ -14,5 +12,5 @@ hydra:
     dir: multirun/compare/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
-      algo: ipdqn,gapdqn,pdqn,mpdqn,pddpg,random,fixed,greedy
+      algo: ipdqn,gapdqn,pdqn,mpdqn,pddpg,dqn,random,fixed,greedy
       seed: range(5)

@@ -3,7 +3,6 @@
 defaults:
   - /launcher: local
 trainer:
-  generations: 50
   eval_every: 5
 report:
   figures: [convergence]

@@ -2,9 +2,6 @@
 # emax: the methods, and AO-IPDQN without energy harvesting, over the device buffer E_max (J).
 defaults:
   - /launcher: local
-trainer:
-  generations: 12
-  eval_every: 4
 report:
   figures: [sweep]
   x: env.e_max
@@ -17,4 +14,4 @@ hydra:
     params:
       algo: ipdqn,ipdqn_no_eh,pddpg,random,fixed,greedy
       env.e_max: 5e-7,1e-6,2e-6,5e-6,1e-5
-      seed: range(3)
+      seed: range(5)

@@ -3,9 +3,6 @@
 defaults:
   - /launcher: local
   - override /algo: ipdqn
-trainer:
-  generations: 25
-  eval_every: 5
 report:
   figures: [convergence]
   series: [algo.actor_lr, algo.critic_lr]

@@ -3,8 +3,6 @@
 # against UAV energy, with the heuristics' points (which do not depend on omega).
 defaults:
   - /launcher: local
-trainer:
-  generations: 25
 report:
   figures: [pareto]
   x: env.omega

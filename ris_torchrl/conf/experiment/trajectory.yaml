@@ -3,8 +3,6 @@
 defaults:
   - /launcher: local
   - override /algo: ipdqn
-trainer:
-  generations: 25
 report:
   figures: [trajectory]
   x: env.z_min
@@ -15,4 +13,4 @@ hydra:
   sweeper:
     params:
       env.z_min: 3e3,3e4,3e5
-      seed: range(2)
+      seed: range(5)

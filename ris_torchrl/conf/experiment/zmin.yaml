@@ -2,9 +2,6 @@
 # zmin: the methods over the upload threshold Z_min (bit); the range of the calibration table.
 defaults:
   - /launcher: local
-trainer:
-  generations: 12
-  eval_every: 4
 report:
   figures: [sweep]
   x: env.z_min
@@ -17,4 +14,4 @@ hydra:
     params:
       algo: ipdqn,pdqn,pddpg,random,fixed,greedy
       env.z_min: 3e3,1e4,3e4,1e5,3e5
-      seed: range(3)
+      seed: range(5)
