@@ -57,16 +57,20 @@ def evaluate(
 
 def save_trajectory(rollout: TensorDictBase, env: RISUAVEnv, file: str | Path, title: str) -> Path:
     """Plot the UAV path of the first episode of ``rollout`` with its uploads, and write it beside
-    the figure as ``<file>.csv`` (slot, x and y in m after the slot, scheduled device, uploaded)."""
+    the figure as ``<file>.csv`` (slot, x and y in m after the slot, the scheduled device, its
+    position ``device_x``, ``device_y`` in m, uploaded; slot 0 is the start, with device -1)."""
     file = Path(file)
-    path = torch.cat([rollout["uav_position"][0, :1], rollout["next", "uav_position"][0]])
-    uploads = rollout["next", "uploaded"][0].reshape(-1)
-    scheduled = torch.cat([torch.full((1,), -1), rollout["action", "discrete"][0].reshape(-1).long()])
+    path = torch.cat([rollout["uav_position"][0, :1], rollout["next", "uav_position"][0]]).cpu()
+    uploads = rollout["next", "uploaded"][0].reshape(-1).cpu()
+    actions = rollout["action", "discrete"][0].reshape(-1).long().cpu()
+    scheduled = torch.cat([torch.full((1,), -1), actions])
+    positions = env.device_positions[0].cpu()
     done = torch.cat([torch.zeros(1, dtype=torch.long), uploads.long()])
     file.parent.mkdir(parents=True, exist_ok=True)
     with file.with_suffix(".csv").open("w", newline="") as stream:
         writer = csv.writer(stream)
-        writer.writerow(["slot", "x", "y", "device", "uploaded"])
+        writer.writerow(["slot", "x", "y", "device", "device_x", "device_y", "uploaded"])
         for slot, ((x, y), device, up) in enumerate(zip(path.tolist(), scheduled.tolist(), done.tolist())):
-            writer.writerow([slot, x, y, device, up])
+            where = positions[device].tolist() if device >= 0 else ["", ""]
+            writer.writerow([slot, x, y, device, *where, up])
     return plot_trajectory(path, env.device_positions[0], env.config, file, title=title, uploads=uploads)

@@ -95,18 +95,26 @@ def test_report_names_a_missing_sweep(tmp_path):
         main([str(tmp_path / "nothing")])
 
 
-def test_trajectory_distance_to_the_ris(tmp_path):
+def test_trajectory_distances_to_the_ris_and_to_the_scheduled_device(tmp_path):
     from ris_torchrl.report.runs import Run
     from ris_torchrl.report.tables import trajectory_table
 
-    run = tmp_path / "run"
+    run, old = tmp_path / "run", tmp_path / "old"
     run.mkdir()
-    (run / "trajectory.csv").write_text("slot,x,y,device,uploaded\n0,200,200,-1,0\n1,200,100,3,1\n2,0,200,1,0\n")
+    old.mkdir()
+    (run / "trajectory.csv").write_text(
+        "slot,x,y,device,device_x,device_y,uploaded\n0,200,200,-1,,,0\n1,200,100,3,200,130,1\n2,0,200,1,40,230,0\n"
+    )
+    (old / "trajectory.csv").write_text("slot,x,y,device,uploaded\n0,200,200,-1,0\n1,200,100,3,1\n2,0,200,1,0\n")
     runs = [Run(run, {}, None, {}), Run(run, {}, None, {})]
-    # RIS at (200, 200) and (0, 0): distances 0, 100, 200 to the nearest -> mean 100
+    # RIS at (200, 200) and (0, 0): distances 0, 100, 200 to the nearest -> mean 100;
+    # to the scheduled device: 30 m (offset (0, 30)) and 50 m (offset (40, 30)) -> mean 40
     (row,) = trajectory_table({("ipdqn",): runs}, ["algo.name"], [[200.0, 200.0, 20.0], [0.0, 0.0, 20.0]])
     assert row["ris_distance_mean"] == pytest.approx(100.0)
+    assert row["device_distance_mean"] == pytest.approx(40.0)
     assert row["n"] == 2 and row["ris_distance_ci95"] == pytest.approx(0.0)
+    (row,) = trajectory_table({("ipdqn",): [Run(old, {}, None, {})]}, ["algo.name"], [[200.0, 200.0, 20.0]])
+    assert math.isnan(row["device_distance_mean"])  # written before the device columns existed
 
 
 def test_report_imports_neither_torch_nor_matplotlib():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import itertools
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -35,6 +36,16 @@ class Run:
         with (self.directory / "trajectory.csv").open() as stream:
             table = list(csv.DictReader(stream))
         return [[float(r["x"]), float(r["y"])] for r in table], [int(r["uploaded"]) for r in table[1:]]
+
+    def scheduled_distances(self) -> list[float]:
+        """Evaluation episode 0: per slot, the UAV's horizontal distance (m) to the device it
+        scheduled, where it uploads (after the move); empty for runs written before
+        ``trajectory.csv`` had the device positions."""
+        with (self.directory / "trajectory.csv").open() as stream:
+            table = list(csv.DictReader(stream))[1:]
+        if not table or "device_x" not in table[0]:
+            return []
+        return [math.dist((float(r["x"]), float(r["y"])), (float(r["device_x"]), float(r["device_y"]))) for r in table]
 
 
 def _parse(overrides: list[str]) -> dict[str, list[str]]:

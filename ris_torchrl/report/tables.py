@@ -49,20 +49,25 @@ def results_table(groups: dict[tuple, list[Run]], keys: list[str]) -> list[dict]
 
 def trajectory_table(groups: dict[tuple, list[Run]], keys: list[str], ris_positions: list[list[float]]) -> list[dict]:
     """Per group, over its runs' evaluation episode 0: the UAV's mean horizontal distance (m) to the
-    nearest RIS and the mean and 95 % CI across seeds."""
+    nearest RIS and to the device it schedules (where it uploads), each as the mean and 95 % CI
+    across seeds (NaN for runs without the device positions)."""
     rows = []
     for group, members in groups.items():
-        per_run = []
+        to_ris, to_device = [], []
         for run in members:
             path, _ = run.trajectory()
-            per_run.append(sum(min(math.dist(p, ris[:2]) for ris in ris_positions) for p in path) / len(path))
-        stats = summarize(per_run)
+            to_ris.append(sum(min(math.dist(p, ris[:2]) for ris in ris_positions) for p in path) / len(path))
+            distances = run.scheduled_distances()
+            to_device.append(sum(distances) / len(distances) if distances else math.nan)
+        ris, device = summarize(to_ris), summarize(to_device)
         rows.append(
             {
                 **dict(zip(keys, group)),
-                "n": stats["n"],
-                "ris_distance_mean": stats["mean"],
-                "ris_distance_ci95": stats["ci95"],
+                "n": ris["n"],
+                "ris_distance_mean": ris["mean"],
+                "ris_distance_ci95": ris["ci95"],
+                "device_distance_mean": device["mean"],
+                "device_distance_ci95": device["ci95"],
             }
         )
     return rows
@@ -122,12 +127,17 @@ def write_tables(
 
 
 def write_distances(rows: list[dict], keys: list[str], out: Path) -> None:
-    """``trajectory.md``: the UAV's mean distance to the nearest RIS per group (mean ± 95 % CI)."""
+    """``trajectory.md``: the UAV's mean distance to the nearest RIS and to the scheduled device
+    per group (mean ± 95 % CI)."""
     lines = _markdown(
-        keys + ["seeds", "mean distance to the RIS (m)"],
+        keys + ["seeds", "mean distance to the RIS (m)", "mean distance to the scheduled device (m)"],
         [
             [format_value(row[k]) for k in keys]
-            + [str(row["n"]), _cell(row["ris_distance_mean"], row["ris_distance_ci95"], 1)]
+            + [
+                str(row["n"]),
+                _cell(row["ris_distance_mean"], row["ris_distance_ci95"], 1),
+                _cell(row["device_distance_mean"], row["device_distance_ci95"], 1),
+            ]
             for row in rows
         ],
     )
