@@ -96,15 +96,16 @@ class Learner:
     def adam(
         cls, loss: LossModule, buffer: ReplayBuffer, *, critic_lr: float, actor_lr: float | None = None, **kwargs
     ) -> Learner:
-        """A learner with one Adam optimiser per network: the critic (or DQN's value network) at
+        """A learner with one fused Adam optimiser per network (one kernel per step, half the
+        time of ``foreach`` on this CPU): the critic (or DQN's value network) at
         ``critic_lr`` and, when the loss has an actor and ``actor_lr`` is given, the actor."""
         value_params = getattr(loss, "critic_network_params", None)
         if value_params is None:
             value_params = loss.value_network_params
-        optimizers = [torch.optim.Adam(value_params.values(True, True), lr=critic_lr, foreach=True)]
+        optimizers = [torch.optim.Adam(value_params.values(True, True), lr=critic_lr, fused=True)]
         actor_params = getattr(loss, "actor_network_params", None)
         if actor_params is not None and actor_lr is not None:
-            optimizers.insert(0, torch.optim.Adam(actor_params.values(True, True), lr=actor_lr, foreach=True))
+            optimizers.insert(0, torch.optim.Adam(actor_params.values(True, True), lr=actor_lr, fused=True))
         return cls(loss, optimizers, buffer, **kwargs)
 
     def store(self, batch: TensorDictBase, reward: torch.Tensor | None = None) -> None:
@@ -132,7 +133,7 @@ class Learner:
         for optimizer in self.optimizers:
             if self.grad_clip is not None:
                 params = [p for group in optimizer.param_groups for p in group["params"]]
-                torch.nn.utils.clip_grad_norm_(params, self.grad_clip)
+                torch.nn.utils.clip_grad_norm_(params, self.grad_clip, foreach=True)
             optimizer.step()
         self.target_updater.step()
         return {"loss_value": value.item()} | ({} if actor is None else {"loss_actor": actor.item()})
