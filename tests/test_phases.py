@@ -62,7 +62,7 @@ def ao_reference(h0, c, start, bits, iters):
 
 
 @pytest.mark.parametrize("bits", [1, 2, 3])
-@pytest.mark.parametrize("at_once_elements", [0, phases.AT_ONCE_ELEMENTS, 10**9])
+@pytest.mark.parametrize("at_once_elements", [0, 768, phases.AT_ONCE_ELEMENTS, 10**9])  # 768: sweeps of both kinds
 def test_ao_equals_the_element_by_element_ascent(bits, at_once_elements):
     """The fast schedules (fixed points leave, later sweeps at once) give Algorithm 3's levels."""
     h0, c = draw(48, 32, seed=30 + bits)
