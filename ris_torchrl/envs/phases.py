@@ -66,8 +66,11 @@ def ao_phases(
 
 
 def _best_levels(rest, offsets, n_levels: int) -> torch.Tensor:
-    """The level nearest arg(rest) - arg(c_m), for each element of ``offsets`` = arg(c_m) / step."""
-    return torch.round(torch.angle(rest).mul_(n_levels / (2.0 * math.pi)).sub_(offsets)).long().remainder_(n_levels)
+    """The level nearest arg(rest) - arg(c_m), for each element of ``offsets`` = arg(c_m) / step
+    (modulo 2^b as a bit mask: exact for negative integers in two's complement)."""
+    return (
+        torch.round(torch.angle(rest).mul_(n_levels / (2.0 * math.pi)).sub_(offsets)).long().bitwise_and_(n_levels - 1)
+    )
 
 
 def _sweep_in_order(rows, levels, chosen, total, coefficients, offsets, unit) -> torch.Tensor:
