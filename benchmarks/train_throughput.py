@@ -25,6 +25,18 @@ from ris_torchrl.replay import make_replay_buffer
 CONF = "ris_torchrl/conf"
 
 
+def greedy_argmax(greedy: TensorDictSequential, collector: EvolutionaryCollector):
+    """``td -> td``: the actor and critic, then the device of the largest value (one argument, as
+    ``env.rollout`` wants a policy)."""
+
+    def policy(td):
+        greedy(td)
+        td[collector.discrete_key] = td[collector.action_value_key].argmax(-1)
+        return td
+
+    return policy
+
+
 def one_by_one(collector: EvolutionaryCollector, params, config: SystemConfig) -> float:
     """Seconds to roll out each stacked actor alone in its own single env, one after another."""
     start = time.perf_counter()
@@ -34,13 +46,8 @@ def one_by_one(collector: EvolutionaryCollector, params, config: SystemConfig) -
         params[index].to_module(actor.module)
         greedy = TensorDictSequential(actor, collector.critic)
 
-        def policy(td, greedy=greedy):
-            greedy(td)
-            td[collector.discrete_key] = td[collector.action_value_key].argmax(-1)
-            return td
-
         with torch.no_grad():
-            env.rollout(config.n_slots, policy)
+            env.rollout(config.n_slots, greedy_argmax(greedy, collector))
     return time.perf_counter() - start
 
 
