@@ -10,27 +10,9 @@ default run's generation on the GPU: ``python benchmarks/train_throughput.py --d
 from __future__ import annotations
 
 import argparse
-import time
 
 import torch
-
-from ris_torchrl import RISUAVEnv, SystemConfig
-
-
-def steps_per_second(phase: str, batch: int, device: str, seconds: float) -> float:
-    env = RISUAVEnv(SystemConfig(phase=phase), batch_size=(batch,), seed=0, device=device)
-    td = env.reset()
-    for _ in range(5):  # warm-up
-        _, td = env.step_and_maybe_reset(env.rand_action(td))
-    if device == "cuda":
-        torch.cuda.synchronize()
-    steps, start = 0, time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        _, td = env.step_and_maybe_reset(env.rand_action(td))
-        steps += batch
-    if device == "cuda":
-        torch.cuda.synchronize()
-    return steps / (time.perf_counter() - start)
+from threads import collector_steps_per_second  # benchmarks/ is on the path when run as a script
 
 
 def main() -> None:
@@ -46,8 +28,8 @@ def main() -> None:
     print("| --- | --- | --- | --- | --- |")
     for phase in ("optimal", "ao"):
         for batch in args.batches:
-            gpu = steps_per_second(phase, batch, "cuda", args.seconds)
-            cpu = steps_per_second(phase, batch, "cpu", args.seconds)
+            gpu = collector_steps_per_second(phase, batch, args.seconds, "cuda")
+            cpu = collector_steps_per_second(phase, batch, args.seconds)
             print(f"| {phase} | {batch:,} | {gpu:,.0f} | {cpu:,.0f} | {gpu / cpu:.1f} |")
 
 

@@ -26,21 +26,35 @@ def competitor(stop) -> None:
         a = (a @ a).tanh()
 
 
+def collector_steps_per_second(phase: str, batch: int, seconds: float, device: str = "cpu") -> float:
+    """Env steps per second the way a collector steps: a fresh random action on the evolving
+    state, then ``step_and_maybe_reset``, for ``seconds`` after 5 warm-up steps (GPU work
+    finished before the clock reads)."""
+    import torch
+
+    from ris_torchrl import RISUAVEnv, SystemConfig
+
+    def now() -> float:
+        if device == "cuda":
+            torch.cuda.synchronize()
+        return time.perf_counter()
+
+    env = RISUAVEnv(SystemConfig(phase=phase), batch_size=(batch,), seed=0, device=device)
+    td = env.reset()
+    for _ in range(5):  # warm-up
+        _, td = env.step_and_maybe_reset(env.rand_action(td))
+    steps, start = 0, now()
+    while time.perf_counter() - start < seconds:
+        _, td = env.step_and_maybe_reset(env.rand_action(td))
+        steps += batch
+    return steps / (now() - start)
+
+
 def steps_per_second(threads: int, batch: int, seconds: float, queue) -> None:
     import torch
 
     torch.set_num_threads(threads)
-    from ris_torchrl import RISUAVEnv, SystemConfig
-
-    env = RISUAVEnv(SystemConfig(phase="optimal"), batch_size=(batch,), seed=0)
-    td = env.reset()
-    for _ in range(5):  # warm-up
-        _, td = env.step_and_maybe_reset(env.rand_action(td))
-    steps, start = 0, time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        _, td = env.step_and_maybe_reset(env.rand_action(td))
-        steps += batch
-    queue.put(steps / (time.perf_counter() - start))
+    queue.put(collector_steps_per_second("optimal", batch, seconds))
 
 
 def measure(threads: int, batch: int, seconds: float, busy: bool) -> float:

@@ -82,8 +82,8 @@ class Learner:
         if not (isinstance(n_steps, int) and n_steps >= 1):
             raise ValueError(f"n_steps={n_steps!r} is invalid: allowed an integer >= 1")
         self.loss, self.optimizers, self.buffer, self.grad_clip = loss, list(optimizers), buffer, grad_clip
-        gamma = float(loss.value_estimator.gamma)  # the n-step sums discount as the loss does
-        self.multi_step = MultiStep(gamma, n_steps) if n_steps > 1 else None
+        # the n-step sums discount as the loss's value estimator does
+        self.multi_step = MultiStep(float(loss.value_estimator.gamma), n_steps) if n_steps > 1 else None
         self.target_updater = PolyakUpdate(loss, tau=tau)
         self.prioritized = isinstance(buffer.sampler, PrioritizedSampler)
         self.beta_schedule = None

@@ -7,6 +7,7 @@ import itertools
 import json
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 from hydra.core.override_parser.overrides_parser import OverridesParser
@@ -30,19 +31,23 @@ class Run:
         """The resolved config value at ``path`` (e.g. ``algo.name``, ``env.z_min``)."""
         return OmegaConf.select(self.config, path)
 
+    @cached_property
+    def _trajectory_rows(self) -> list[dict[str, str]]:
+        """The rows of ``trajectory.csv`` (evaluation episode 0), read once."""
+        with (self.directory / "trajectory.csv").open() as stream:
+            return list(csv.DictReader(stream))
+
     def trajectory(self) -> tuple[list[list[float]], list[int]]:
         """The evaluation episode 0 of ``trajectory.csv``: UAV positions (T + 1) x [x, y] in m from
         the start, and the uploads (T) of the slots."""
-        with (self.directory / "trajectory.csv").open() as stream:
-            table = list(csv.DictReader(stream))
+        table = self._trajectory_rows
         return [[float(r["x"]), float(r["y"])] for r in table], [int(r["uploaded"]) for r in table[1:]]
 
     def scheduled_distances(self) -> list[float]:
         """Evaluation episode 0: per slot, the UAV's horizontal distance (m) to the device it
         scheduled, where it uploads (after the move); empty for runs written before
         ``trajectory.csv`` had the device positions."""
-        with (self.directory / "trajectory.csv").open() as stream:
-            table = list(csv.DictReader(stream))[1:]
+        table = self._trajectory_rows[1:]
         if not table or "device_x" not in table[0]:
             return []
         return [math.dist((float(r["x"]), float(r["y"])), (float(r["device_x"]), float(r["device_y"]))) for r in table]
