@@ -4,10 +4,10 @@
     python benchmarks/ao_ris.py [--batches 11 1024] [--seconds 3] [--threads 1]
 
 M = 64 elements, b = 2 bits, 5 sweeps at most, channels c_m ~ CN(0, 1) and h0 ~ CN(0, 0.25).
-Rows: the plain ascent (every receiver, every element, every sweep, until no receiver changes:
-the implementation before the fast schedules), `ao_phases` element by element only
-(``at_once_elements=0``: receivers at a fixed point leave) and `ao_phases` as shipped (later
-sweeps over few receivers tested at once). All three give the same levels (checked here).
+Columns: the plain ascent on torch tensors (every receiver, every element, every sweep, until no
+receiver changes: the implementation the speed issue measured) and `ao_phases` as shipped
+(receivers at a fixed point leave; the sweeps on NumPy views on the CPU). Both give the same
+levels (checked here).
 """
 
 from __future__ import annotations
@@ -60,13 +60,9 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     print(f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), M = 64, b = 2, at most 5 sweeps\n")
-    print("| batch | plain ascent (ms) | element by element (ms) | as shipped (ms) | speed-up |")
-    print("| --- | --- | --- | --- | --- |")
-    schedules = (
-        plain_ascent,
-        lambda *a: ao_phases(*a, at_once_elements=0),
-        ao_phases,
-    )
+    print("| batch | plain ascent (ms) | as shipped (ms) | speed-up |")
+    print("| --- | --- | --- | --- |")
+    schedules = (plain_ascent, ao_phases)
     for batch in args.batches:
         generator = torch.Generator().manual_seed(batch)
         h_direct = 0.5 * complex_normal((batch,), generator, "cpu")
@@ -74,8 +70,8 @@ def main() -> None:
         same = [f(h_direct, cascade, 2, 5, torch.Generator().manual_seed(0)) for f in schedules]
         if not all(torch.equal(same[0], levels) for levels in same):
             raise RuntimeError("the schedules disagree: the benchmark compares different algorithms")
-        plain, in_order, shipped = (milliseconds(f, h_direct, cascade, args.seconds) for f in schedules)
-        print(f"| {batch:,} | {plain:.2f} | {in_order:.2f} | {shipped:.2f} | {plain / shipped:.2f} |")
+        plain, shipped = (milliseconds(f, h_direct, cascade, args.seconds) for f in schedules)
+        print(f"| {batch:,} | {plain:.2f} | {shipped:.2f} | {plain / shipped:.2f} |")
 
 
 if __name__ == "__main__":

@@ -62,14 +62,31 @@ def ao_reference(h0, c, start, bits, iters):
 
 
 @pytest.mark.parametrize("bits", [1, 2, 3])
-@pytest.mark.parametrize("at_once_elements", [0, 768, phases.AT_ONCE_ELEMENTS, 10**9])  # 768: sweeps of both kinds
-def test_ao_equals_the_element_by_element_ascent(bits, at_once_elements):
-    """The fast schedules (fixed points leave, later sweeps at once) give Algorithm 3's levels."""
+def test_ao_equals_the_element_by_element_ascent(bits):
+    """The fast schedule (fixed points leave, NumPy sweeps on the CPU) gives Algorithm 3's levels."""
     h0, c = draw(48, 32, seed=30 + bits)
-    ao = phases.ao_phases(h0, c, bits, 5, torch.Generator().manual_seed(bits), at_once_elements)
+    ao = phases.ao_phases(h0, c, bits, 5, torch.Generator().manual_seed(bits))
     start = torch.randint(2**bits, c.shape, generator=torch.Generator().manual_seed(bits)).numpy()
     reference = ao_reference(h0.numpy().astype(complex), c.numpy().astype(complex), start, bits, 5)
     assert np.array_equal(ao.numpy(), reference)
+
+
+@pytest.mark.parametrize("bits", [1, 2, 3])
+def test_ao_sweep_same_on_tensors_and_numpy(bits):
+    """The sweep runs on torch tensors off the CPU (e.g. CUDA): same as on NumPy arrays."""
+    h0, c = draw(64, 32, seed=40 + bits)
+    start = torch.randint(2**bits, c.shape, generator=torch.Generator().manual_seed(bits))
+    unit = phase_shifts(torch.arange(2**bits), bits)
+    results = []
+    for xp, convert in ((torch, lambda t: t.clone()), (np, lambda t: t.numpy().copy())):
+        coefficients = convert(c.T.contiguous())
+        shift = 2**bits + 0.5 - xp.angle(coefficients) * (2**bits / (2 * np.pi))
+        chosen = coefficients * convert(unit)[convert(start.T.contiguous())]
+        total = convert(h0) + chosen.sum(0)
+        for _ in range(3):
+            levels, chosen, total = phases._sweep(xp, chosen, total, coefficients, shift, convert(unit))
+        results.append(np.asarray(levels))
+    assert np.array_equal(*results)
 
 
 @pytest.mark.parametrize("bits", [1, 2, 3])

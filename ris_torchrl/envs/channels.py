@@ -38,7 +38,7 @@ def with_height(xy: torch.Tensor, height: float) -> torch.Tensor:
 def complex_normal(shape, generator: torch.Generator | None, device) -> torch.Tensor:
     """Samples of CN(0, 1): independent real and imaginary parts of variance 1/2."""
     parts = torch.randn(*shape, 2, generator=generator, device=device)
-    return torch.complex(parts[..., 0], parts[..., 1]) * math.sqrt(0.5)
+    return torch.view_as_complex(parts.mul_(math.sqrt(0.5)))
 
 
 def steering_vector(direction: torch.Tensor, m_r: int, m_c: int, spacing: float) -> torch.Tensor:
@@ -48,10 +48,13 @@ def steering_vector(direction: torch.Tensor, m_r: int, m_c: int, spacing: float)
     ``spacing`` in wavelengths. Rows run along x, columns along y; element (r, c) sits at
     index r * m_c + c and has phase -2 pi spacing (r u_x + c u_y).
     """
-    rows = torch.arange(m_r, device=direction.device, dtype=direction.dtype)
-    cols = torch.arange(m_c, device=direction.device, dtype=direction.dtype)
-    phase = rows[:, None] * direction[..., 0, None, None] + cols * direction[..., 1, None, None]
-    return torch.polar(torch.ones_like(phase), -2.0 * math.pi * spacing * phase).flatten(-2)
+    scale = -2.0 * math.pi * spacing
+
+    def line(count: int, cosine: torch.Tensor) -> torch.Tensor:  # a_r or a_c, (..., count)
+        phase = torch.arange(count, device=cosine.device, dtype=cosine.dtype) * (scale * cosine[..., None])
+        return torch.polar(torch.ones_like(phase), phase)
+
+    return (line(m_r, direction[..., 0])[..., :, None] * line(m_c, direction[..., 1])[..., None, :]).flatten(-2)
 
 
 def path_gain(d: torch.Tensor, exponent: float, config: SystemConfig) -> torch.Tensor:
@@ -109,8 +112,8 @@ def cascade_coefficients(h_rd: torch.Tensor, h_ur: torch.Tensor) -> torch.Tensor
 
 def phase_shifts(indices: torch.Tensor, bits: int) -> torch.Tensor:
     """Unit-modulus reflection coefficients e^{j 2 pi l / 2^b} of level indices l."""
-    angle = indices.to(torch.get_default_dtype()) * (2.0 * math.pi / 2**bits)
-    return torch.polar(torch.ones_like(angle), angle)
+    angle = torch.arange(2**bits, device=indices.device, dtype=torch.get_default_dtype()) * (2.0 * math.pi / 2**bits)
+    return torch.take(torch.polar(torch.ones_like(angle), angle), indices)
 
 
 def effective_gain(h_direct: torch.Tensor, cascade: torch.Tensor, reflection: torch.Tensor) -> torch.Tensor:

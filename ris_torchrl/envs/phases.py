@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import torch
 
 from .channels import phase_shifts
@@ -18,18 +19,12 @@ def _levels(bits: int, device) -> torch.Tensor:
     return phase_shifts(torch.arange(2**bits, device=device), bits)
 
 
-# A later AO-RIS sweep over at most this many (row, element) pairs evaluates every element at once;
-# above it the element-by-element pass is cheaper (benchmarks/ao_ris.py).
-AT_ONCE_ELEMENTS = 4096
-
-
 def ao_phases(
     h_direct: torch.Tensor,
     cascade: torch.Tensor,
     bits: int,
     iters: int = 5,
     generator: torch.Generator | None = None,
-    at_once_elements: int = AT_ONCE_ELEMENTS,
 ) -> torch.Tensor:
     """AO-RIS, the paper's Algorithm 3: element-wise coordinate ascent from a random start.
 
@@ -38,86 +33,53 @@ def ao_phases(
     With the rest r of the sum fixed, abs(r + c_m e^{j phi})^2 = abs(r)^2 + abs(c_m)^2 + 2 Re(conj(r) c_m e^{j phi}),
     so the best level is the one nearest arg(r) - arg(c_m). Cost O(iters M).
 
-    Same result, fewer steps: a receiver whose sweep changed nothing is at a fixed point and
-    leaves the ascent. After the first sweep few elements change, so a later sweep over few
-    receivers evaluates all elements against the current sum at once and applies the first one
-    that changes (the elements before it keep their levels, so the sum they saw is the same),
-    then goes on after it: one step per change instead of one per element. A later sweep runs
-    that way while its receivers times M is at most ``at_once_elements`` (0: never).
+    A receiver whose sweep changed nothing is at a fixed point and leaves the ascent (same
+    result, fewer steps). The sweeps are sequential over the elements, so their cost is the
+    per-operation overhead: on the CPU they run on NumPy views of the tensors (a third of
+    torch's overhead per operation, benchmarks/ao_ris.py), elsewhere on the tensors.
     """
     n_levels, m = 2**bits, cascade.shape[-1]
-    step = 2.0 * math.pi / n_levels
     start = torch.randint(n_levels, cascade.shape, generator=generator, device=cascade.device)
     # element-major layout (M, receivers): each element's step reads contiguous rows
-    levels = start.reshape(-1, m).T.contiguous()
-    coefficients = cascade.reshape(-1, m).T.contiguous()
-    offsets = torch.angle(coefficients) / step
-    unit = _levels(bits, cascade.device)
+    arrays = [h_direct.reshape(-1), cascade.reshape(-1, m).T.contiguous(), start.reshape(-1, m).T.contiguous()]
+    arrays.append(_levels(bits, cascade.device))
+    xp = np if cascade.device.type == "cpu" else torch
+    if xp is np:
+        arrays = [array.detach().numpy() for array in arrays]
+    direct, coefficients, result, unit = arrays
+    # the best level is round(arg(rest) / step - arg(c_m) / step) mod 2^b; with the shift below it
+    # is the integer part of arg(rest) / step + shift_m, whose argument is positive
+    shift = n_levels + 0.5 - xp.angle(coefficients) * (n_levels / (2.0 * math.pi))
+    levels = result
     chosen = coefficients * unit[levels]  # c_m e^{j phi_m}
-    total = h_direct.reshape(-1) + chosen.sum(0)
-    ascent = (levels, chosen, total, coefficients, offsets, unit)
-    moving = torch.arange(levels.shape[1], device=cascade.device)  # receivers not yet at a fixed point
-    for sweep in range(iters):
-        if not moving.numel():
+    total = direct + chosen.sum(0)
+    active = xp.arange(levels.shape[1])  # receivers not yet at a fixed point, where they sit in result
+    for _ in range(iters):
+        new, chosen, total = _sweep(xp, chosen, total, coefficients, shift, unit)
+        changed = (new != levels).any(0)
+        if bool(changed.all()):
+            levels = new
+            continue
+        result[:, active] = new  # a receiver that changed nothing is at a fixed point: it leaves
+        active, levels, chosen, total = active[changed], new[:, changed], chosen[:, changed], total[changed]
+        coefficients, shift = coefficients[:, changed], shift[:, changed]
+        if not len(active):
             break
-        at_once = sweep > 0 and moving.numel() * m <= at_once_elements
-        moving = (_sweep_at_once if at_once else _sweep_in_order)(moving, *ascent)
-    return levels.T.reshape(cascade.shape)
+    result[:, active] = levels
+    return torch.as_tensor(result, device=cascade.device).T.reshape(cascade.shape)
 
 
-def _best_levels(rest, offsets, n_levels: int) -> torch.Tensor:
-    """The level nearest arg(rest) - arg(c_m), for each element of ``offsets`` = arg(c_m) / step
-    (modulo 2^b as a bit mask: exact for negative integers in two's complement)."""
-    return (
-        torch.round(torch.angle(rest).mul_(n_levels / (2.0 * math.pi)).sub_(offsets)).long().bitwise_and_(n_levels - 1)
-    )
-
-
-def _sweep_in_order(rows, levels, chosen, total, coefficients, offsets, unit) -> torch.Tensor:
-    """One sweep of the receivers ``rows``, element after element, in place; returns those that changed."""
-    everything = rows.numel() == levels.shape[1]
-    pick = (lambda x: x) if everything else (lambda x: x[:, rows])
-    row_total = total if everything else total[rows]
-    row_levels, row_coefficients, row_offsets = pick(levels), pick(coefficients), pick(offsets)
-    parts, new = list(pick(chosen)), []
-    for k in range(levels.shape[0]):
-        rest = row_total - parts[k]
-        best = _best_levels(rest, row_offsets[k], unit.numel())
+def _sweep(xp, chosen, total, coefficients, shift, unit):
+    """One sweep over the elements in order for every receiver of the (M, receivers) arrays
+    (``xp``: numpy or torch, the arrays' library): the new levels, terms c_m e^{j phi_m} and sums."""
+    parts, new, n_levels = list(chosen), [], len(unit)
+    for k in range(len(parts)):
+        rest = total - parts[k]
+        best = xp.asarray(xp.angle(rest) * (n_levels / (2.0 * math.pi)) + shift[k], dtype=xp.int64) & (n_levels - 1)
         new.append(best)
-        parts[k] = row_coefficients[k] * unit[best]
-        row_total = rest + parts[k]
-    new = torch.stack(new)
-    changed = (new != row_levels).any(0)
-    levels[:, rows], chosen[:, rows], total[rows] = new, torch.stack(parts), row_total
-    return rows[changed]
-
-
-def _sweep_at_once(rows, levels, chosen, total, coefficients, offsets, unit) -> torch.Tensor:
-    """One sweep of the receivers ``rows``: every element's best level against the current sum at
-    once, the first change after each receiver's position applied, until none changes; in place."""
-    m = levels.shape[0]
-    row_levels, row_chosen, row_total = levels[:, rows], chosen[:, rows], total[rows]
-    row_coefficients, row_offsets = coefficients[:, rows], offsets[:, rows]
-    elements = torch.arange(m, device=levels.device)[:, None]
-    position = torch.zeros_like(rows)
-    changed = torch.zeros_like(rows, dtype=torch.bool)
-    while True:
-        rest = row_total - row_chosen  # (M, rows)
-        best = _best_levels(rest, row_offsets, unit.numel())
-        differs = (best != row_levels) & (elements >= position)
-        has = differs.any(0)
-        if not has.any():
-            break
-        first = differs.int().argmax(0, keepdim=True)  # (1, rows): the first element that changes
-        level = torch.where(has, best.gather(0, first), row_levels.gather(0, first))
-        part = row_coefficients.gather(0, first) * unit[level]
-        row_levels.scatter_(0, first, level)
-        row_chosen.scatter_(0, first, part)
-        row_total = torch.where(has, (rest.gather(0, first) + part).squeeze(0), row_total)
-        position = torch.where(has, first.squeeze(0) + 1, m)
-        changed |= has
-    levels[:, rows], chosen[:, rows], total[rows] = row_levels, row_chosen, row_total
-    return rows[changed]
+        parts[k] = coefficients[k] * unit[best]
+        total = rest + parts[k]
+    return xp.stack(new), xp.stack(parts), total
 
 
 def optimal_phases(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> torch.Tensor:
@@ -128,29 +90,45 @@ def optimal_phases(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> 
     the best of the configurations between consecutive breakpoints, visited with a running sum.
     Element m's breakpoints are phi_m + j 2 pi / 2^b (j = 0, ..., 2^b - 1) with phi_m in
     [0, 2 pi / 2^b), so sorting the M offsets phi_m orders all of them.
+
+    Crossing element m's j-th breakpoint adds a_m u_j d to the total (a_m = c_m e^{j phi_m} at
+    psi = 0, u_j = e^{j 2 pi j / 2^b}, d = u_1 - 1), so after the first i elements (in order) of
+    round j the total is P_j + d u_j C_i, with C_i the running sum of the sorted a_m and
+    P_j = total(psi = 0) + d A (u_0 + ... + u_{j-1}), A = sum_m a_m: one running sum over M, and
+    the squared amplitudes of all M 2^b configurations from real products.
     Cost O(M log M + M 2^b), vectorised over the batch.
     """
     n_levels, m = 2**bits, cascade.shape[-1]
     step = 2.0 * math.pi / n_levels
     theta = torch.angle(cascade)  # (..., M)
-    start = torch.round(-theta / step).long() % n_levels  # levels at psi = 0
+    start = torch.round(theta / -step).long().bitwise_and_(n_levels - 1)  # levels at psi = 0
     unit = _levels(bits, cascade.device)
-    aligned = cascade * unit[start]  # c_m e^{i phi_m} at psi = 0
-    total0 = h_direct + aligned.sum(-1)
-
-    offset = torch.remainder(theta + 0.5 * step, step)  # first breakpoint of each element
-    order = offset.argsort(-1)
-    rank = torch.empty_like(order).scatter_(
-        -1, order, torch.arange(m, device=order.device).expand_as(order).contiguous()
-    )
-    # crossing j moves element m from level start + j to start + j + 1, which adds
-    # c_m e^{i (start + j) step} (e^{i step} - 1) = aligned_m turn_j to the total
-    turn = unit[:, None] * (unit[1 % n_levels] - unit[0])  # (L, 1)
-    deltas = aligned.gather(-1, order)[..., None, :] * turn  # (..., L, M): block j, elements in order
-    sums = total0[..., None] + deltas.flatten(-2).cumsum(-1)
-    best = sums.abs().argmax(-1, keepdim=True)  # index of the last breakpoint crossed
+    aligned = cascade * torch.take(unit, start)  # a_m
+    order = _argsort(torch.remainder(theta + 0.5 * step, step))
+    rank = torch.empty_like(order).scatter_(-1, order, torch.arange(m, device=order.device).expand_as(order))
+    running = aligned.gather(-1, order).cumsum(-1)  # C_i, (..., M)
+    d = unit[1 % n_levels] - unit[0]
+    before = torch.cat([unit.new_zeros(1), unit.cumsum(0)[:-1]])  # u_0 + ... + u_{j-1}, (L,)
+    rounds = (h_direct + running[..., -1])[..., None] + d * running[..., -1:] * before  # P_j, (..., L)
+    # |P_j + d u_j C_i|^2 = |P_j|^2 + |d|^2 |C_i|^2 + 2 Re(conj(P_j) d u_j C_i): the (L, M) table of
+    # squared amplitudes as one batched product of (L, 4) and (4, M) factors
+    cross = rounds.conj() * (d * unit)  # (..., L)
+    ones = torch.ones_like(rounds.real)
+    rows = torch.stack([rounds.abs().square(), ones, 2 * cross.real, -2 * cross.imag], -1)  # (..., L, 4)
+    power = d.abs().square() * running.abs().square()
+    columns = torch.stack([torch.ones_like(power), power, running.real, running.imag], -2)  # (..., 4, M)
+    squared = (rows @ columns).flatten(-2)
+    best = squared.max(-1, keepdim=True).indices  # index of the last breakpoint crossed
     crossed = (torch.div(best - rank, m, rounding_mode="floor") + 1).clamp(0, n_levels)
-    return (start + crossed) % n_levels
+    return (start + crossed).bitwise_and_(n_levels - 1)
+
+
+def _argsort(values: torch.Tensor) -> torch.Tensor:
+    """Indices sorting the last dimension; on the CPU through NumPy (5 x faster than torch's sort
+    of short rows on this machine, benchmarks/env_throughput.py)."""
+    if values.device.type == "cpu":
+        return torch.from_numpy(np.argsort(values.detach().numpy(), axis=-1))
+    return values.argsort(-1)
 
 
 def fixed_phases(cascade: torch.Tensor, bits: int) -> torch.Tensor:
@@ -170,6 +148,11 @@ def continuous_bound(h_direct: torch.Tensor, cascade: torch.Tensor) -> torch.Ten
     return h_direct.abs() + cascade.abs().sum(-1)
 
 
+# Receivers per controller call: larger batches run in chunks of this many, whose working set
+# stays in the cache (about 1.3 x faster at batch 4096, benchmarks/env_throughput.py).
+CHUNK_ROWS = 1024
+
+
 def configure(
     controller: str,
     h_direct: torch.Tensor,
@@ -181,14 +164,17 @@ def configure(
     """Reflection coefficients (..., M) chosen by the named controller; zeros for ``off`` (no RIS)."""
     if controller == "off":
         return torch.zeros_like(cascade)
-    if controller == "ao":
-        levels = ao_phases(h_direct, cascade, bits, iters, generator)
-    elif controller == "optimal":
-        levels = optimal_phases(h_direct, cascade, bits)
-    elif controller == "fixed":
-        levels = fixed_phases(cascade, bits)
-    elif controller == "random":
-        levels = random_phases(cascade, bits, generator)
-    else:
+    controllers = {
+        "ao": lambda h0, c: ao_phases(h0, c, bits, iters, generator),
+        "optimal": lambda h0, c: optimal_phases(h0, c, bits),
+        "fixed": lambda h0, c: fixed_phases(c, bits),
+        "random": lambda h0, c: random_phases(c, bits, generator),
+    }
+    if controller not in controllers:
         raise ValueError(f"phase={controller!r} is invalid: allowed ao, optimal, fixed, random, off")
+    choose = controllers[controller]
+    if h_direct.numel() <= CHUNK_ROWS:
+        return phase_shifts(choose(h_direct, cascade), bits)
+    rows = zip(h_direct.reshape(-1).split(CHUNK_ROWS), cascade.reshape(-1, cascade.shape[-1]).split(CHUNK_ROWS))
+    levels = torch.cat([choose(h0, c) for h0, c in rows]).reshape(cascade.shape)
     return phase_shifts(levels, bits)

@@ -307,8 +307,7 @@ class RISUAVEnv(EnvBase):
             reflected_los = (self._ris_los[serving] @ weights[..., :, None]).squeeze(-1)
         else:
             reflected_los = (los @ weights[..., :, None]).squeeze(-1)
-        reflected = reflected_los + scale * torch.linalg.vector_norm(
-            weights, dim=-1, keepdim=True
-        ) * channels.complex_normal((*shape, n), gen, dev)
+        spread = torch.linalg.vector_norm(torch.view_as_real(weights), dim=(-2, -1))[..., None]  # norm(h_UR)
+        reflected = reflected_los + scale * spread * channels.complex_normal((*shape, n), gen, dev)
         reflected = reflected.scatter(-1, pick, (cascade * reflection).sum(-1, keepdim=True))
         return (h_direct + reflected).abs().square()
