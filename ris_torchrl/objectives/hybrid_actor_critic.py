@@ -173,8 +173,7 @@ class HybridActorCriticLoss(LossModule):
         """Critic regression on the TD(0) target; gradients reach the critic only."""
         weights = self._maybe_get_priority_weight(tensordict)
         td_copy = tensordict.select(*self.critic_network.in_keys, strict=False).detach()
-        with self.critic_network_params.to_module(self.critic_network, preserve_module_state=False):
-            self.critic_network(td_copy)
+        self.critic_network(td_copy)  # the online parameters are the module's own
         pred_value = self._chosen_value(td_copy.get(self._critic_value_key), tensordict)
         with torch.no_grad():
             next_value = self._next_state_value(tensordict).unsqueeze(-1)
@@ -194,22 +193,20 @@ class HybridActorCriticLoss(LossModule):
         """Minus the actor's objective through a frozen critic; gradients reach the actor only."""
         weights = self._maybe_get_priority_weight(tensordict)
         td_copy = tensordict.select(*self.actor_network.in_keys, *self.critic_exclusive_keys, strict=False).detach()
-        with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
-            self.actor_network(td_copy)
+        self.actor_network(td_copy)
         actions = [td_copy.get(key) for key in self.actor_network.out_keys]
         mask = self._ascent_mask(tensordict)
-        shaped = self.inverting_gradients or mask is not None
-        if shaped:
+        if self.inverting_gradients or mask is not None:
+            # the critic's gradient reaches the actions only (autograd.grad on detached leaves)
             leaves = [action.detach().requires_grad_() for action in actions]
             td_copy.update(dict(zip(self.actor_network.out_keys, leaves)))
-        frozen_critic_params = self.critic_network_params.detach()
-        with frozen_critic_params.to_module(self.critic_network, preserve_module_state=False):
             self.critic_network(td_copy)
-        objective = self._actor_objective(td_copy.get(self._critic_value_key), tensordict)
-        if shaped:
+            objective = self._actor_objective(td_copy.get(self._critic_value_key), tensordict)
             loss = self._shaped_ascent_loss(objective, actions, leaves, mask)
         else:
-            loss = -objective
+            with self.critic_network_params.detach().to_module(self.critic_network, preserve_module_state=False):
+                self.critic_network(td_copy)  # a frozen critic: the loss moves the actor only
+            loss = -self._actor_objective(td_copy.get(self._critic_value_key), tensordict)
         return self._reduce_loss(loss, tensordict=tensordict, weights=weights)
 
     def _shaped_ascent_loss(self, objective, actions, leaves, mask) -> torch.Tensor:
