@@ -115,6 +115,15 @@ def test_controllers_are_batched_over_leading_dimensions():
     assert torch.equal(flat.view(3, 4, 16), phases.optimal_phases(h0, c, 2))
 
 
+def test_configure_in_chunks_equals_one_call():
+    """Batches above phases.CHUNK_ROWS run in chunks: the same coefficients as one call, in order."""
+    h0, c = draw(2 * phases.CHUNK_ROWS + 7, 16, seed=5)
+    whole = phase_shifts(phases.optimal_phases(h0, c, 2), 2)
+    assert torch.equal(phases.configure("optimal", h0, c, 2, 5, None), whole)
+    chunked = phases.configure("optimal", h0.view(-1, 1), c.view(-1, 1, 16), 2, 5, None)
+    assert torch.equal(chunked.view(-1, 16), whole)
+
+
 def test_fixed_is_pi_over_two_and_needs_two_bits():
     c = torch.ones(2, 8, dtype=torch.complex64)
     assert torch.allclose(
