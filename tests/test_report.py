@@ -85,7 +85,8 @@ def test_report_combines_sweeps_and_cli(tmp_path, capsys):
     first = write_sweep(tmp_path / "first")
     second = write_sweep(tmp_path / "second", aoi={("b", 2): 12.0}, incomplete=("a", 0))
     main([str(first), str(second), "--out", str(tmp_path / "out")])
-    assert "6 of 12 runs finished" in capsys.readouterr().out
+    assert "6 of 6 runs finished" in capsys.readouterr().out  # b, seed 2 is in the second part
+    assert "Missing runs" not in (tmp_path / "out" / "results.md").read_text()
     rows = list((tmp_path / "out" / "results.csv").read_text().splitlines())
     assert rows[1].startswith("b,3,12.0,")  # b: seeds 0, 1 (first sweep) and 2 (second)
 

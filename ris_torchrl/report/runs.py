@@ -118,17 +118,15 @@ def finished_runs(sweep_dir: Path) -> tuple[list[Run], dict[Path, str]]:
 def collect(
     sweep_dirs: list[Path],
 ) -> tuple[list[Run], list[dict[str, str]], list[dict[str, str]], dict[Path, str]]:
-    """Finished runs of one or more sweeps, the runs they asked for that have not finished (or
-    cannot be read), all the runs they asked for, and the unreadable runs with the reason."""
-    runs, missing, asked, broken = [], [], [], {}
+    """Finished runs of one or more sweeps, the runs they asked for that no sweep has finished
+    (or whose files cannot be read), all the runs they asked for (each once: sweeps run in parts
+    may ask for the same run), and the unreadable runs with the reason."""
+    runs, asked, broken = [], [], {}
     for sweep_dir in sweep_dirs:
         done, unreadable = finished_runs(sweep_dir)
         broken.update(unreadable)
-        expected = expected_runs(sweep_dir)
-        asked += expected
-        finished = [run.overrides for run in done]
-        missing += [
-            run for run in expected if not any(all(other.get(k) == v for k, v in run.items()) for other in finished)
-        ]
+        asked += [run for run in expected_runs(sweep_dir) if run not in asked]
         runs += done
+    finished = [run.overrides for run in runs]
+    missing = [run for run in asked if not any(all(other.get(k) == v for k, v in run.items()) for other in finished)]
     return runs, missing, asked, broken

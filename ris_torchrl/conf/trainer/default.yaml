@@ -1,4 +1,4 @@
-# The default run: 150 generations (4.5-5 min for ipdqn, one thread, another run beside it, 2026-12-13;
+# The default run: 150 generations (3.5-3.7 min for ipdqn, one thread, another run beside it, 2026-12-14;
 # 300 generations gained 0.7 AoI on average over 3 seeds, within the intervals: docs/results.md).
 generations: 150         # episodes of the population (E_p of Algorithm 1)
 envs: 11                 # episodes per generation for methods without a population (= psi + 1)
