@@ -72,21 +72,14 @@ def test_ao_equals_the_element_by_element_ascent(bits):
 
 
 @pytest.mark.parametrize("bits", [1, 2, 3])
-def test_ao_sweep_same_on_tensors_and_numpy(bits):
-    """The sweep runs on torch tensors off the CPU (e.g. CUDA): same as on NumPy arrays."""
+def test_ao_ascent_same_on_tensors_and_numpy(bits):
+    """The ascent runs on torch tensors off the CPU (e.g. CUDA): same levels as on NumPy arrays."""
     h0, c = draw(64, 32, seed=40 + bits)
     start = torch.randint(2**bits, c.shape, generator=torch.Generator().manual_seed(bits))
-    unit = phase_shifts(torch.arange(2**bits), bits)
-    results = []
-    for xp, convert in ((torch, lambda t: t.clone()), (np, lambda t: t.numpy().copy())):
-        coefficients = convert(c.T.contiguous())
-        shift = 2**bits + 0.5 - xp.angle(coefficients) * (2**bits / (2 * np.pi))
-        chosen = coefficients * convert(unit)[convert(start.T.contiguous())]
-        total = convert(h0) + chosen.sum(0)
-        for _ in range(3):
-            levels, chosen, total = phases._sweep(xp, chosen, total, coefficients, shift, convert(unit))
-        results.append(np.asarray(levels))
-    assert np.array_equal(*results)
+    arrays = [h0, c.T.contiguous(), start.T.contiguous(), phase_shifts(torch.arange(2**bits), bits)]
+    on_tensors = phases._ascent(torch, *[a.clone() for a in arrays], 5)
+    on_numpy = phases._ascent(np, *[a.numpy().copy() for a in arrays], 5)
+    assert np.array_equal(on_tensors.numpy(), on_numpy)
 
 
 @pytest.mark.parametrize("bits", [1, 2, 3])

@@ -38,15 +38,22 @@ def ao_phases(
     per-operation overhead: on the CPU they run on NumPy views of the tensors (a third of
     torch's overhead per operation, benchmarks/ao_ris.py), elsewhere on the tensors.
     """
-    n_levels, m = 2**bits, cascade.shape[-1]
-    start = torch.randint(n_levels, cascade.shape, generator=generator, device=cascade.device)
+    m = cascade.shape[-1]
+    start = torch.randint(2**bits, cascade.shape, generator=generator, device=cascade.device)
     # element-major layout (M, receivers): each element's step reads contiguous rows
     arrays = [h_direct.reshape(-1), cascade.reshape(-1, m).T.contiguous(), start.reshape(-1, m).T.contiguous()]
     arrays.append(_levels(bits, cascade.device))
     xp = np if cascade.device.type == "cpu" else torch
     if xp is np:
         arrays = [array.detach().numpy() for array in arrays]
-    direct, coefficients, result, unit = arrays
+    levels = _ascent(xp, *arrays, iters)
+    return torch.as_tensor(levels, device=cascade.device).T.reshape(cascade.shape)
+
+
+def _ascent(xp, direct, coefficients, result, unit, iters: int):
+    """The sweeps of `ao_phases` on (M, receivers) arrays of library ``xp`` (numpy or torch):
+    the start levels ``result`` are overwritten with the final ones and returned."""
+    n_levels = len(unit)
     # the best level is round(arg(rest) / step - arg(c_m) / step) mod 2^b; with the shift below it
     # is the integer part of arg(rest) / step + shift_m, whose argument is positive
     shift = n_levels + 0.5 - xp.angle(coefficients) * (n_levels / (2.0 * math.pi))
@@ -66,7 +73,7 @@ def ao_phases(
         if not len(active):
             break
     result[:, active] = levels
-    return torch.as_tensor(result, device=cascade.device).T.reshape(cascade.shape)
+    return result
 
 
 def _sweep(xp, chosen, total, coefficients, shift, unit):
@@ -124,8 +131,8 @@ def optimal_phases(h_direct: torch.Tensor, cascade: torch.Tensor, bits: int) -> 
 
 
 def _argsort(values: torch.Tensor) -> torch.Tensor:
-    """Indices sorting the last dimension; on the CPU through NumPy (5 x faster than torch's sort
-    of short rows on this machine, benchmarks/env_throughput.py)."""
+    """Indices sorting the last dimension; on the CPU through NumPy (torch's CPU sort of short
+    rows is several times slower here, profiled in benchmarks/README.md)."""
     if values.device.type == "cpu":
         return torch.from_numpy(np.argsort(values.detach().numpy(), axis=-1))
     return values.argsort(-1)
@@ -149,7 +156,7 @@ def continuous_bound(h_direct: torch.Tensor, cascade: torch.Tensor) -> torch.Ten
 
 
 # Receivers per controller call: larger batches run in chunks of this many, whose working set
-# stays in the cache (about 1.3 x faster at batch 4096, benchmarks/env_throughput.py).
+# stays in the cache (batch 4096 no slower per env than 1024: benchmarks/README.md).
 CHUNK_ROWS = 1024
 
 
@@ -173,8 +180,6 @@ def configure(
     if controller not in controllers:
         raise ValueError(f"phase={controller!r} is invalid: allowed ao, optimal, fixed, random, off")
     choose = controllers[controller]
-    if h_direct.numel() <= CHUNK_ROWS:
-        return phase_shifts(choose(h_direct, cascade), bits)
     rows = zip(h_direct.reshape(-1).split(CHUNK_ROWS), cascade.reshape(-1, cascade.shape[-1]).split(CHUNK_ROWS))
     levels = torch.cat([choose(h0, c) for h0, c in rows]).reshape(cascade.shape)
     return phase_shifts(levels, bits)
