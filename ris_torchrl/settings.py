@@ -85,6 +85,10 @@ LEARNER = {
     "actor_trains": (one_of("charge", "all"), "one of charge, all"),
     "actor_blocks": (one_of("all", "taken"), "one of all, taken"),
 }
+GREEDY = {
+    "ris_waypoint": (boolean, "true or false"),
+    "schedule": (one_of("ready", "target"), "one of ready, target"),
+}
 TOP = {
     "seed": SEED,
     "threads": (lambda v: v is None or integer(1, 1024)(v), "null or an integer in [1, 1024]"),
@@ -109,6 +113,9 @@ def check_settings(cfg: DictConfig) -> None:
     for key, rule in TRAINER.items():
         check(f"trainer.{key}", rule)
     if cfg.algo.kind == "heuristic":
+        if cfg.algo.name == "greedy":
+            for key, rule in GREEDY.items():
+                check(f"algo.{key}", rule)
         return
     for key, rule in LEARNER.items():
         check(f"algo.{key}", rule)

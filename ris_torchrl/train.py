@@ -42,7 +42,7 @@ from .collectors import EvolutionaryCollector, Population, actor_parameters
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate, save_trajectory
 from .plotting import plot_curves
-from .policies import RandomPolicy
+from .policies import GreedyPolicy, RandomPolicy
 from .replay import make_replay_buffer
 from .settings import check_settings
 
@@ -65,9 +65,13 @@ def learning_reward(transitions, algo: DictConfig) -> torch.Tensor:
     return reward * algo.reward_scale
 
 
-def heuristic_policy(name: str, seed: int):
+def heuristic_policy(algo: DictConfig, seed: int):
     """``env -> policy`` of a non-learning method."""
-    return lambda env: RandomPolicy(env, seed=seed) if name == "random" else HEURISTICS[name](env)
+    if algo.name == "random":
+        return lambda env: RandomPolicy(env, seed=seed)
+    if algo.name == "greedy":
+        return lambda env: GreedyPolicy(env, ris_waypoint=algo.ris_waypoint, schedule=algo.schedule)
+    return HEURISTICS[algo.name]
 
 
 def greedy_policy(agent: Agent, actor_params, critic_params):
@@ -95,7 +99,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
 
     if algo.kind == "heuristic":
         summary, rollout, env = evaluate(
-            heuristic_policy(algo.name, cfg.seed), system, trainer.eval_episodes, trainer.eval_seed, cfg.device
+            heuristic_policy(algo, cfg.seed), system, trainer.eval_episodes, trainer.eval_seed, cfg.device
         )
         history = [{"generation": 0, **{f"eval_{k}": v for k, v in summary.items()}}]
         return finish(run_dir, algo.name, summary, rollout, env, history)

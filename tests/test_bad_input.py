@@ -73,6 +73,8 @@ def test_every_override_is_accepted_whole_or_refused_naming_the_key(key, value):
         ("algo.actor_lr=nan", "[0, 1e+30]"),
         ("algo.gamma=1", "[0, 1)"),
         ("algo.eps_end=0.9", "[0, algo.eps_init"),
+        ("algo.schedule=nearest algo=greedy", "one of ready, target"),
+        ("algo.ris_waypoint=3 algo=greedy", "true or false"),
         ("env.e_max=-1", "[1e-30, 1e+30]"),
         ("env.n_devices=0", "an integer in [1, 4096]"),
     ],

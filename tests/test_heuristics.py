@@ -39,3 +39,37 @@ def test_toward_device_rule_flies_to_each_device_and_charges_when_it_can_upload(
 def test_toward_device_rule_needs_a_fixed_layout():
     with pytest.raises(ValueError, match="resample_layout"):
         TowardDeviceRule(RISUAVEnv(SystemConfig(resample_layout=True), batch_size=(2,), seed=0))
+
+
+def greedy_rollout(**switches):
+    env = RISUAVEnv(SystemConfig(move_frame="absolute", n_slots=60), batch_size=(8,), seed=3)
+    rollout = env.rollout(60, GreedyPolicy(env, **switches))
+    scheduled = rollout["action", "discrete"].long()
+    move = (
+        rollout["action", "params"]
+        .view(*scheduled.shape, 10, 3)
+        .gather(-2, scheduled[..., None, None].expand(*scheduled.shape, 1, 3))[..., 0, :2]
+    )
+    to_each = (env.device_positions[:, None] - rollout["uav_position"][..., None, :]).clamp(-20.0, 20.0)
+    return scheduled, move, to_each
+
+
+def test_greedy_without_ris_waypoint_flies_toward_a_device_and_with_it_also_to_the_ris():
+    _, move, to_each = greedy_rollout(ris_waypoint=False)
+    assert (move[..., None, :] - to_each).abs().amax(-1).amin(-1).max() < 1e-4
+    _, move, to_each = greedy_rollout()
+    assert (move[..., None, :] - to_each).abs().amax(-1).amin(-1).max() > 1.0  # some moves head for a RIS
+
+
+def test_greedy_schedule_target_schedules_the_device_it_flies_to():
+    scheduled, move, to_each = greedy_rollout(ris_waypoint=False, schedule="target")
+    toward_scheduled = to_each.gather(-2, scheduled[..., None, None].expand(*scheduled.shape, 1, 2))[..., 0, :]
+    assert torch.allclose(move, toward_scheduled, atol=1e-4)
+    scheduled, move, to_each = greedy_rollout(ris_waypoint=False)
+    toward_scheduled = to_each.gather(-2, scheduled[..., None, None].expand(*scheduled.shape, 1, 2))[..., 0, :]
+    assert not torch.allclose(move, toward_scheduled, atol=1e-4)  # by default it uploads on the way
+
+
+def test_greedy_refuses_an_unknown_schedule():
+    with pytest.raises(ValueError, match="schedule='nearest' is invalid: allowed one of ready, target"):
+        GreedyPolicy(RISUAVEnv(SystemConfig(), batch_size=(1,), seed=0), schedule="nearest")

@@ -19,6 +19,7 @@ from ..envs.energy import max_endurance_speed
 from ..envs.ris_uav import PARAMS_PER_DEVICE, RISUAVEnv
 
 ACTION_KEYS = [("action", "discrete"), ("action", "params")]
+GREEDY_SCHEDULES = ("ready", "target")
 
 
 def upload_time(
@@ -129,15 +130,22 @@ class GreedyPolicy(_HeuristicPolicy):
     the target, or toward the serving RIS when the target can upload from above the RIS and the
     RIS is nearer. The device of largest AoI that can upload from the new position is scheduled
     with delta = t_d - tau_n; if there is none, the UAV charges for the whole slot.
+
+    Two switches take its parts away (docs/agents.md measures what each is worth):
+    ``ris_waypoint=False`` always flies toward the target device; ``schedule="target"``
+    schedules the target itself (charging for the whole slot if it cannot upload), the learners'
+    structure in the ``toward`` move frame: fly toward the device you schedule.
     """
 
     in_keys = ["uav_position", "aoi", "energy"]
 
-    def __init__(self, env: RISUAVEnv, margin: float = 2.0):
+    def __init__(self, env: RISUAVEnv, margin: float = 2.0, ris_waypoint: bool = True, schedule: str = "ready"):
         super().__init__(env)
         if not margin >= 1.0:
             raise ValueError(f"margin={margin} is invalid: allowed >= 1")
-        self.margin = margin
+        if schedule not in GREEDY_SCHEDULES:
+            raise ValueError(f"schedule={schedule!r} is invalid: allowed one of {', '.join(GREEDY_SCHEDULES)}")
+        self.margin, self.ris_waypoint, self.schedule = margin, ris_waypoint, schedule
 
     def _upload_time(self, position: torch.Tensor) -> torch.Tensor:
         return upload_time(self.config, self.env.device_positions, self.env.ris_positions, position, self.margin)
@@ -155,7 +163,7 @@ class GreedyPolicy(_HeuristicPolicy):
         target = torch.where(ready | ~ready.any(-1, keepdim=True), aoi, unavailable).argmax(-1)
         device = env.position_of(target)
         waypoint = device
-        if cfg.phase != "off":
+        if self.ris_waypoint and cfg.phase != "off":
             ris = serving_ris(with_height(device, 0.0), env.ris_positions)[..., :2]
             from_ris = self._can_upload(self._upload_time(ris[..., None, :])[..., 0, :], energy)
             from_ris = from_ris.gather(-1, target[..., None]).squeeze(-1)
@@ -164,9 +172,13 @@ class GreedyPolicy(_HeuristicPolicy):
         move = (waypoint - position).clamp(-cfg.a_max, cfg.a_max)
         upload_time = self._upload_time((position + move)[..., None, :])[..., 0, :]
         can_upload = self._can_upload(upload_time, energy)
-        scheduled = torch.where(can_upload.any(-1), torch.where(can_upload, aoi, unavailable).argmax(-1), target)
+        if self.schedule == "target":
+            scheduled, uploads = target, can_upload.gather(-1, target[..., None]).squeeze(-1)
+        else:
+            uploads = can_upload.any(-1)
+            scheduled = torch.where(uploads, torch.where(can_upload, aoi, unavailable).argmax(-1), target)
         tau = upload_time.gather(-1, scheduled[..., None]).squeeze(-1)
-        delta = torch.where(can_upload.any(-1), cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
+        delta = torch.where(uploads, cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
         return self._write(tensordict, scheduled, move, delta)
 
 
