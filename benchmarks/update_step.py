@@ -5,8 +5,9 @@ the same networks, for P-DQN and MP-DQN on the RIS-UAV specs, in one run.
 
 Both sides take the same step: sample a batch of 128 transitions, the TD(0) value loss through
 target networks, the actor loss -sum_k Q through the critic, one Adam step per network,
-gradient clipping, Polyak targets. The library side also writes PER priorities. The plain side
-is written here without TensorDict or TorchRL (the bar of the speed issue).
+gradient clipping, Polyak targets. The library side samples from the PER buffer and writes
+the priorities (its update alone is timed too); the plain side draws uniform indices and is
+written here without TensorDict or TorchRL (the bar of the speed issue).
 """
 
 from __future__ import annotations
@@ -34,11 +35,20 @@ def filled_buffer(algo, env, batch: int):
     return agent
 
 
-def library_ms(agent, updates: int) -> float:
-    agent.learner.learn(10)  # warm-up
+def library_ms(agent, updates: int) -> tuple[float, float]:
+    """Milliseconds per `Learner.learn` step (sample, update, priorities) and per
+    `Learner.update` alone on batches sampled beforehand (the share of the PER buffer is the
+    difference)."""
+    learner = agent.learner
+    learner.learn(10)  # warm-up
     start = time.perf_counter()
-    agent.learner.learn(updates)
-    return 1e3 * (time.perf_counter() - start) / updates
+    learner.learn(updates)
+    learn = 1e3 * (time.perf_counter() - start) / updates
+    batches = [learner.buffer.sample() for _ in range(updates)]
+    start = time.perf_counter()
+    for batch in batches:
+        learner.update(batch)
+    return learn, 1e3 * (time.perf_counter() - start) / updates
 
 
 def plain_ms(algo, env, agent, updates: int, batch: int) -> float:
@@ -102,15 +112,15 @@ def main() -> None:
         f"torch {torch.__version__}, {torch.get_num_threads()} thread(s), batch {args.batch}, networks "
         f"{list(base.hidden_sizes)}, {args.updates} updates\n"
     )
-    print("| critic | Learner.update (ms) | plain PyTorch (ms) | ratio |")
-    print("| --- | --- | --- | --- |")
+    print("| critic | Learner.learn step (ms) | its update alone (ms) | plain PyTorch (ms) | ratio |")
+    print("| --- | --- | --- | --- | --- |")
     for multipass in (False, True):
         algo = OmegaConf.merge(base, {"multipass": multipass, "batch_size": args.batch})
         agent = filled_buffer(algo, env, args.batch)
-        ours = library_ms(agent, args.updates)
+        ours, update = library_ms(agent, args.updates)
         plain = plain_ms(algo, env, agent, args.updates, args.batch)
         name = "multi-pass (MP-DQN)" if multipass else "joint (P-DQN)"
-        print(f"| {name} | {ours:.2f} | {plain:.2f} | {ours / plain:.2f} |")
+        print(f"| {name} | {ours:.2f} | {update:.2f} | {plain:.2f} | {ours / plain:.2f} |")
 
 
 if __name__ == "__main__":
