@@ -10,6 +10,8 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from .policies.heuristics import GREEDY_SCHEDULES
+
 
 def _number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
@@ -87,7 +89,7 @@ LEARNER = {
 }
 GREEDY = {
     "ris_waypoint": (boolean, "true or false"),
-    "schedule": (one_of("ready", "target"), "one of ready, target"),
+    "schedule": (one_of(*GREEDY_SCHEDULES), f"one of {', '.join(GREEDY_SCHEDULES)}"),
 }
 TOP = {
     "seed": SEED,

@@ -42,7 +42,6 @@ from .collectors import EvolutionaryCollector, Population, actor_parameters
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate, save_trajectory
 from .plotting import plot_curves
-from .policies import GreedyPolicy, RandomPolicy
 from .replay import make_replay_buffer
 from .settings import check_settings
 
@@ -66,12 +65,13 @@ def learning_reward(transitions, algo: DictConfig) -> torch.Tensor:
 
 
 def heuristic_policy(algo: DictConfig, seed: int):
-    """``env -> policy`` of a non-learning method."""
+    """``env -> policy`` of a non-learning method, with its options from ``algo``."""
+    options = {}
     if algo.name == "random":
-        return lambda env: RandomPolicy(env, seed=seed)
-    if algo.name == "greedy":
-        return lambda env: GreedyPolicy(env, ris_waypoint=algo.ris_waypoint, schedule=algo.schedule)
-    return HEURISTICS[algo.name]
+        options = {"seed": seed}
+    elif algo.name == "greedy":
+        options = {"ris_waypoint": algo.ris_waypoint, "schedule": algo.schedule}
+    return lambda env: HEURISTICS[algo.name](env, **options)
 
 
 def greedy_policy(agent: Agent, actor_params, critic_params):
