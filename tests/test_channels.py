@@ -73,3 +73,28 @@ def test_serving_ris_is_nearest():
     ris = torch.tensor([[0.0, 0.0, 20.0], [400.0, 400.0, 20.0]])
     points = torch.tensor([[10.0, 10.0, 0.0], [390.0, 300.0, 0.0]])
     assert torch.equal(channels.serving_ris(points, ris), ris)
+
+
+def test_mean_rate_of_greedys_estimate_matches_the_link_budget_by_hand():
+    """R_n = B log2(1 + P_D |h|^2 / sigma^2) with |h| = sqrt(alpha_0 d^-k1) plus, with an RIS, its
+    64 reflections in phase, sqrt(alpha_0 d_UR^-k2 alpha_0 d_RD^-k3) each (path loss only)."""
+
+    def rate(d_direct, d_ur=None, d_rd=None):
+        amplitude = math.sqrt(1e-3 * d_direct**-3.5)
+        if d_ur is not None:
+            amplitude += 64 * math.sqrt(1e-3 * d_ur**-2.0 * 1e-3 * d_rd**-2.2)
+        return 1e6 * math.log2(1 + 1e-6 * amplitude**2 / 1e-13)
+
+    devices = torch.tensor([[100.0, 100.0], [300.0, 60.0]])  # under the UAV, and 204 m away
+    uav = torch.tensor([[100.0, 100.0]])
+    d_far = math.sqrt(200.0**2 + 40.0**2 + 15.0**2)
+    d_ur = math.sqrt(100.0**2 + 100.0**2 + 5.0**2)  # UAV at 15 m to the RIS at (200, 200, 20)
+    d_rd = (math.sqrt(100.0**2 + 100.0**2 + 20.0**2), math.sqrt(100.0**2 + 140.0**2 + 20.0**2))
+    for phase, expected in (
+        ("off", [rate(15.0), rate(d_far)]),
+        ("ao", [rate(15.0, d_ur, d_rd[0]), rate(d_far, d_ur, d_rd[1])]),
+    ):
+        cfg = SystemConfig(n_devices=2, phase=phase)
+        ris = torch.tensor(cfg.ris_positions)
+        got = channels.mean_rate(cfg, devices.double(), ris.double(), uav.double())[0]
+        assert got.tolist() == pytest.approx(expected, rel=1e-9), phase

@@ -62,6 +62,23 @@ def path_gain(d: torch.Tensor, exponent: float, config: SystemConfig) -> torch.T
     return config.alpha_0 * d.pow(-exponent)
 
 
+def mean_rate(
+    config: SystemConfig, device_positions: torch.Tensor, ris_positions: torch.Tensor, position: torch.Tensor
+) -> torch.Tensor:
+    """R_n (..., P, N), bit/s, of each device at ``device_positions`` (..., N, 2) to a UAV at each
+    of the points ``position`` (..., P, 2) from the mean channel: path loss only, the serving RIS's
+    N_ris reflections added in phase with the direct link (no RIS when ``phase="off"``)."""
+    uav = with_height(position, config.h_u)[..., None, :]
+    devices = with_height(device_positions, 0.0)[..., None, :, :]
+    amplitude = path_gain(distance(uav, devices), config.k1, config).sqrt()
+    if config.phase != "off":
+        ris = serving_ris(devices, ris_positions)
+        uav_ris = path_gain(distance(uav, ris), config.k2, config)
+        reflected = uav_ris * path_gain(distance(devices, ris), config.k3, config)
+        amplitude = amplitude + config.n_elements * reflected.sqrt()
+    return config.bandwidth * torch.log2(1.0 + config.p_d * amplitude.square() / config.sigma2)
+
+
 def direct_channel(d_ud: torch.Tensor, nlos: torch.Tensor, config: SystemConfig) -> torch.Tensor:
     """Rician UAV-IoTD channel h_UD, Eq. (1); ``nlos`` ~ CN(0, 1) of the same shape."""
     r = config.r_ud

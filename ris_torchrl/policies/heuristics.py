@@ -14,7 +14,7 @@ from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
 from torch import nn
 
-from ..envs.channels import distance, path_gain, serving_ris, with_height
+from ..envs.channels import distance, mean_rate, serving_ris, with_height
 from ..envs.energy import max_endurance_speed
 from ..envs.ris_uav import PARAMS_PER_DEVICE, RISUAVEnv
 
@@ -27,16 +27,8 @@ def upload_time(
 ) -> torch.Tensor:
     """tau_n (..., P, N), s, each device at ``device_positions`` (..., N, 2) needs to upload
     ``margin`` Z_min bits to a UAV at each of the points ``position`` (..., P, 2), from the mean
-    channel (path loss only, RIS phases aligned)."""
-    uav = with_height(position, cfg.h_u)[..., None, :]
-    devices = with_height(device_positions, 0.0)[..., None, :, :]
-    amplitude = path_gain(distance(uav, devices), cfg.k1, cfg).sqrt()
-    if cfg.phase != "off":
-        ris = serving_ris(devices, ris_positions)
-        reflected = path_gain(distance(uav, ris), cfg.k2, cfg) * path_gain(distance(devices, ris), cfg.k3, cfg)
-        amplitude = amplitude + cfg.n_elements * reflected.sqrt()
-    rate = cfg.bandwidth * torch.log2(1.0 + cfg.p_d * amplitude.square() / cfg.sigma2)
-    return margin * cfg.z_min / rate
+    channel (`mean_rate`)."""
+    return margin * cfg.z_min / mean_rate(cfg, device_positions, ris_positions, position)
 
 
 def can_upload(cfg, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
