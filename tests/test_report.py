@@ -79,6 +79,10 @@ def test_report_table_ci_and_missing(tmp_path):
     assert "34.00 ± " in markdown
     for name in ("bars.png", "bars.pdf", "convergence.png", "convergence.pdf", "results.csv"):
         assert (tmp_path / "out" / name).stat().st_size > 0
+    # the return read off the curves at generation 10, -AoI there: a (-30, -33, -39) then b (-10, -14)
+    convergence = (tmp_path / "out" / "convergence.md").read_text().splitlines()
+    assert convergence[0] == "| algo.name | seeds | return at generation 10 |"
+    assert convergence[2:4] == ["| b | 2 | -12 ± 25 |", "| a | 3 | -34 ± 11 |"]
 
 
 def test_report_combines_sweeps_and_cli(tmp_path, capsys):

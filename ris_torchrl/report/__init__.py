@@ -5,9 +5,10 @@ results table (CSV and Markdown) and the experiment's figures (PNG and PDF).
     ris-report multirun/zmin/<a> multirun/zmin/<b> --out docs/results/zmin
 
 What to draw comes from the experiment's ``report`` block (``conf/experiment/*.yaml``): ``figures``
-(bars, sweep, convergence, trajectory, pareto), ``x`` (the config path on the x axis), ``series``
-(config paths that name a curve; default ``algo.name``), ``xlabel`` and ``logx``. Partial sweeps
-are reported as they stand, and the runs still missing are listed.
+(bars, sweep, convergence with its table ``convergence.md``, trajectory, pareto), ``x`` (the
+config path on the x axis), ``series`` (config paths that name a curve; default ``algo.name``),
+``xlabel`` and ``logx``. Partial sweeps are reported as they stand, and the runs still missing
+are listed.
 """
 
 from __future__ import annotations
@@ -20,7 +21,15 @@ from omegaconf import OmegaConf
 
 from .runs import Run, collect, expected_runs, sweep_config
 from .stats import summarize
-from .tables import group_runs, results_table, trajectory_table, write_distances, write_tables
+from .tables import (
+    convergence_table,
+    group_runs,
+    results_table,
+    trajectory_table,
+    write_convergence,
+    write_distances,
+    write_tables,
+)
 
 __all__ = ["Run", "collect", "expected_runs", "main", "report", "summarize"]
 
@@ -67,7 +76,11 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
                 distances = trajectory_table(groups, keys, list(runs[0].config.env.ris_positions))
                 write_distances(distances, keys, out)
             elif figure == "convergence":
-                figures.convergence(group_runs(runs, series, hints), series, out)
+                by_series = group_runs(runs, series, hints)
+                figures.convergence(by_series, series, out)
+                generations, curves = convergence_table(by_series, series)
+                if curves:
+                    write_convergence(generations, curves, series, out)
             else:
                 raise ValueError(f"report.figures has {figure!r}: allowed bars, sweep, convergence, trajectory, pareto")
     return rows

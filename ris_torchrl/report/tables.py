@@ -73,6 +73,48 @@ def trajectory_table(groups: dict[tuple, list[Run]], keys: list[str], ris_positi
     return rows
 
 
+CHECKPOINTS = (10, 25, 50, 100, 150)  # generations at which convergence.md reads the curves
+
+
+def convergence_table(groups: dict[tuple, list[Run]], keys: list[str]) -> tuple[list[int], list[dict]]:
+    """The evaluation return per group at the generations of `CHECKPOINTS` (and the last one)
+    that every run evaluated: (those generations, rows with ``return_<g>_mean`` and ``_ci95``)."""
+    curves = {
+        group: [{int(r["generation"]): r["eval_return"] for r in run.metrics if "eval_return" in r} for run in runs]
+        for group, runs in groups.items()
+    }
+    common = sorted(set.intersection(*[set(curve) for runs in curves.values() for curve in runs]))
+    if not common:
+        return [], []
+    generations = [g for g in CHECKPOINTS if g in common] + ([common[-1]] if common[-1] not in CHECKPOINTS else [])
+    rows = []
+    for group, runs in curves.items():
+        row = dict(zip(keys, group), n=len(runs))
+        for g in generations:
+            stats = summarize([curve[g] for curve in runs])
+            row[f"return_{g}_mean"], row[f"return_{g}_ci95"] = stats["mean"], stats["ci95"]
+        rows.append(row)
+    return generations, rows
+
+
+def write_convergence(generations: list[int], rows: list[dict], keys: list[str], out: Path) -> None:
+    """``convergence.md``: the evaluation return per group at ``generations`` (mean ± 95 % CI)."""
+    lines = _markdown(
+        keys + ["seeds"] + [f"return at generation {g}" for g in generations],
+        [
+            [format_value(row[k]) for k in keys]
+            + [str(row["n"])]
+            + [_cell(row[f"return_{g}_mean"], row[f"return_{g}_ci95"], 0) for g in generations]
+            for row in rows
+        ],
+    )
+    lines += [
+        "",
+        "Evaluation return of the generation's fittest actor, mean ± 95 % confidence half-width across seeds.",
+    ]
+    (out / "convergence.md").write_text("\n".join(lines) + "\n")
+
+
 def format_value(value) -> str:
     """A config value as text: floats in their shortest form (3000.0 -> 3000, 5e-07)."""
     return f"{value:g}" if isinstance(value, float) else str(value)
