@@ -97,16 +97,13 @@ def convergence(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> P
     fig, axes = plt.subplots(1, len(CURVES), figsize=(13, 3.6))
     drawn = False
     for group, members in groups.items():
-        curves = [[row for row in run.metrics if "eval_return" in row] for run in members]
-        generations = sorted(set.intersection(*[{row["generation"] for row in curve} for curve in curves]))
+        curves = [run.evaluations for run in members]
+        generations = sorted(set.intersection(*[set(curve) for curve in curves]))
         if len(generations) < 2:
             continue
         drawn = True
         for ax, (column, label) in zip(axes, CURVES.items()):
-            stats = [
-                summarize([next(r[column] for r in curve if r["generation"] == g) for curve in curves])
-                for g in generations
-            ]
+            stats = [summarize([curve[g][column] for curve in curves]) for g in generations]
             mean = np.array([s["mean"] for s in stats])
             ci = _ci([s["ci95"] for s in stats])
             ax.plot(generations, mean, "-", lw=1.4, label=_label(keys, group, list(groups)))

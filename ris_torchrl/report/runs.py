@@ -32,6 +32,11 @@ class Run:
         return OmegaConf.select(self.config, path)
 
     @cached_property
+    def evaluations(self) -> dict[int, dict[str, float]]:
+        """generation -> its metrics row, for the generations with an evaluation (``eval_return``)."""
+        return {int(row["generation"]): row for row in self.metrics if "eval_return" in row}
+
+    @cached_property
     def _trajectory_rows(self) -> list[dict[str, str]]:
         """The rows of ``trajectory.csv`` (evaluation episode 0), read once."""
         with (self.directory / "trajectory.csv").open() as stream:

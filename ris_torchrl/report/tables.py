@@ -79,10 +79,7 @@ CHECKPOINTS = (10, 25, 50, 100, 150)  # generations at which convergence.md read
 def convergence_table(groups: dict[tuple, list[Run]], keys: list[str]) -> tuple[list[int], list[dict]]:
     """The evaluation return per group at the generations of `CHECKPOINTS` (and the last one)
     that every run evaluated: (those generations, rows with ``return_<g>_mean`` and ``_ci95``)."""
-    curves = {
-        group: [{int(r["generation"]): r["eval_return"] for r in run.metrics if "eval_return" in r} for run in runs]
-        for group, runs in groups.items()
-    }
+    curves = {group: [run.evaluations for run in runs] for group, runs in groups.items()}
     common = sorted(set.intersection(*[set(curve) for runs in curves.values() for curve in runs]))
     if not common:
         return [], []
@@ -91,7 +88,7 @@ def convergence_table(groups: dict[tuple, list[Run]], keys: list[str]) -> tuple[
     for group, runs in curves.items():
         row = dict(zip(keys, group), n=len(runs))
         for g in generations:
-            stats = summarize([curve[g] for curve in runs])
+            stats = summarize([curve[g]["eval_return"] for curve in runs])
             row[f"return_{g}_mean"], row[f"return_{g}_ci95"] = stats["mean"], stats["ci95"]
         rows.append(row)
     return generations, rows
