@@ -122,6 +122,16 @@ def test_trajectory_distances_to_the_ris_and_to_the_scheduled_device(tmp_path):
     assert math.isnan(row["device_distance_mean"])  # written before the device columns existed
 
 
+def test_line_styles_colour_by_the_last_varying_key_dash_by_the_first():
+    from ris_torchrl.report.figures import line_styles
+
+    grid = [(actor, "ipdqn", critic) for actor in (1, 2) for critic in (10, 20, 30)]
+    styles = line_styles(grid)
+    assert [s["color"] for s in styles] == ["C0", "C1", "C2"] * 2
+    assert [s["linestyle"] for s in styles] == ["-"] * 3 + ["--"] * 3
+    assert line_styles([("a", 0), ("b", 0)]) == [{"color": "C0"}, {"color": "C1"}]
+
+
 def test_report_imports_neither_torch_nor_matplotlib():
     """``ris-report --help`` answers at once: the report's modules load torch and matplotlib on use."""
     code = "import sys, ris_torchrl.report; print('torch' in sys.modules, 'matplotlib' in sys.modules)"

@@ -40,6 +40,20 @@ def _series(rows: list[dict], series_keys: list[str]) -> dict[str, list[dict]]:
     return grouped
 
 
+def line_styles(groups: list[tuple]) -> list[dict]:
+    """Plot keywords per group: with two or more varying keys, the last one picks the colour and
+    the first one the dash, so a 3 x 3 grid reads as three colours in three dashes."""
+    varying = [i for i in range(len(groups[0]) if groups else 0) if len({g[i] for g in groups}) > 1]
+    if len(varying) < 2:
+        return [{"color": f"C{n}"} for n in range(len(groups))]
+    first, last = (list(dict.fromkeys(g[i] for g in groups)) for i in (varying[0], varying[-1]))
+    dashes = ["-", "--", ":", "-."]
+    return [
+        {"color": f"C{last.index(g[varying[-1]])}", "linestyle": dashes[first.index(g[varying[0]]) % len(dashes)]}
+        for g in groups
+    ]
+
+
 def _ci(values) -> np.ndarray:
     return np.nan_to_num(np.asarray(values, dtype=float))  # no bar where a CI is undefined (one seed)
 
@@ -94,25 +108,24 @@ def sweep(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | No
 def convergence(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> Path | None:
     """Evaluation return, AoI and energy against generation per group (runs with at least two
     evaluations), mean across seeds with 95 % CI bands; None if no group has curves."""
-    fig, axes = plt.subplots(1, len(CURVES), figsize=(13, 3.6))
-    drawn = False
+    curves = {}
     for group, members in groups.items():
-        curves = [run.evaluations for run in members]
-        generations = sorted(set.intersection(*[set(curve) for curve in curves]))
-        if len(generations) < 2:
-            continue
-        drawn = True
+        evaluations = [run.evaluations for run in members]
+        generations = sorted(set.intersection(*[set(curve) for curve in evaluations]))
+        if len(generations) >= 2:
+            curves[group] = (generations, evaluations)
+    if not curves:
+        return None
+    fig, axes = plt.subplots(1, len(CURVES), figsize=(13, 3.6))
+    for (group, (generations, evaluations)), style in zip(curves.items(), line_styles(list(curves))):
         for ax, (column, label) in zip(axes, CURVES.items()):
-            stats = [summarize([curve[g][column] for curve in curves]) for g in generations]
+            stats = [summarize([curve[g][column] for curve in evaluations]) for g in generations]
             mean = np.array([s["mean"] for s in stats])
             ci = _ci([s["ci95"] for s in stats])
-            ax.plot(generations, mean, "-", lw=1.4, label=_label(keys, group, list(groups)))
-            ax.fill_between(generations, mean - ci, mean + ci, alpha=0.2)
+            ax.plot(generations, mean, lw=1.4, label=_label(keys, group, list(groups)), **style)
+            ax.fill_between(generations, mean - ci, mean + ci, alpha=0.2, facecolor=style["color"])
             ax.set(xlabel="generation", ylabel=label)
             ax.grid(alpha=0.3)
-    if not drawn:
-        plt.close(fig)
-        return None
     axes[0].legend(fontsize=8)
     return save_figure(fig, out / "convergence.png", pdf=True)
 
