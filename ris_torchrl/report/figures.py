@@ -10,7 +10,7 @@ import torch
 
 from ..envs import SystemConfig, device_layout
 from ..plotting import plot_trajectories, save_figure
-from .runs import Run
+from .runs import Run, common_generations
 from .stats import summarize
 from .tables import format_value
 
@@ -110,10 +110,9 @@ def convergence(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> P
     evaluations), mean across seeds with 95 % CI bands; None if no group has curves."""
     curves = {}
     for group, members in groups.items():
-        evaluations = [run.evaluations for run in members]
-        generations = sorted(set.intersection(*[set(curve) for curve in evaluations]))
+        generations = common_generations(members)
         if len(generations) >= 2:
-            curves[group] = (generations, evaluations)
+            curves[group] = (generations, [run.evaluations for run in members])
     if not curves:
         return None
     fig, axes = plt.subplots(1, len(CURVES), figsize=(13, 3.6))

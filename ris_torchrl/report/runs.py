@@ -58,6 +58,11 @@ class Run:
         return [math.dist((float(r["x"]), float(r["y"])), (float(r["device_x"]), float(r["device_y"]))) for r in table]
 
 
+def common_generations(runs: list[Run]) -> list[int]:
+    """The generations that every one of ``runs`` evaluated, in order."""
+    return sorted(set.intersection(*[set(run.evaluations) for run in runs]))
+
+
 def _parse(overrides: list[str]) -> dict[str, list[str]]:
     """key -> values, as Hydra's basic sweeper expands them (a later override of a key wins)."""
     expanded: dict[str, list[str]] = {}

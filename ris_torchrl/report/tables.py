@@ -6,7 +6,7 @@ import csv
 import math
 from pathlib import Path
 
-from .runs import Run
+from .runs import Run, common_generations
 from .stats import summarize
 
 SUMMARY_COLUMNS = {
@@ -80,7 +80,7 @@ def convergence_table(groups: dict[tuple, list[Run]], keys: list[str]) -> tuple[
     """The evaluation return per group at the generations of `CHECKPOINTS` (and the last one)
     that every run evaluated: (those generations, rows with ``return_<g>_mean`` and ``_ci95``)."""
     curves = {group: [run.evaluations for run in runs] for group, runs in groups.items()}
-    common = sorted(set.intersection(*[set(curve) for runs in curves.values() for curve in runs]))
+    common = common_generations([run for runs in groups.values() for run in runs])
     if not common:
         return [], []
     generations = [g for g in CHECKPOINTS if g in common] + ([common[-1]] if common[-1] not in CHECKPOINTS else [])
