@@ -20,7 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 CHECKPOINT_NAME = "checkpoint.pt"
 CONFIG_NAME = "config.yaml"
 LOCK_NAME = ".lock"
-CHECKPOINT_KEYS = ("generation", "history", "agent", "best_actor", "best_critic", "selection", "collector")
+CHECKPOINT_KEYS = ("generation", "history", "agent", "best_actor", "best_critic", "selection")
 
 
 class RunFileError(ValueError):

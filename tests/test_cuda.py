@@ -13,6 +13,7 @@ import ris_torchrl.train as ris_train
 from ris_torchrl import RISUAVEnv, SystemConfig
 from ris_torchrl.agents import build_agent, make_population
 from ris_torchrl.collectors import EvolutionaryCollector, Population
+from ris_torchrl.loops import learning_reward
 from ris_torchrl.replay import make_replay_buffer
 
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device")
@@ -32,7 +33,7 @@ def test_population_rollout_and_update_stay_on_the_gpu():
     collector = EvolutionaryCollector(env, agent.actor, agent.critic, population, exploration=agent.exploration)
     batch = next(iter(collector))
     assert batch.device.type == "cuda" and batch["next", "reward"].is_cuda
-    agent.learner.store(batch, reward=ris_train.learning_reward(batch, algo))
+    agent.learner.store(batch, reward=learning_reward(batch, algo))
     losses = agent.learner.learn(2)
     assert all(math.isfinite(value) for value in losses.values())
     assert all(p.is_cuda for p in agent.learner.loss.parameters())

@@ -7,6 +7,7 @@ import pytest
 from hydra import compose, initialize_config_module
 
 import ris_torchrl.train as ris_train
+from ris_torchrl.loops import learning_reward
 
 # 4 devices in 160 m x 160 m, 48 slots, exact phases (fast); a small network and population
 SCENARIO = [
@@ -58,8 +59,8 @@ def test_shaped_reward_is_the_aoi_decrease_over_one_minus_gamma():
         batch_size=[2],
     )
     algo = OmegaConf.create({"aoi_shaping": True, "gamma": 0.9, "reward_scale": 0.5})
-    shaped = ris_train.learning_reward(transitions, algo)
+    shaped = learning_reward(transitions, algo)
     # (A[t] - A[t+1]) / (1 - gamma) - 5, times the scale
     torch.testing.assert_close(shaped, 0.5 * torch.tensor([[-10.0 - 5.0], [30.0 - 5.0]]))
-    plain = ris_train.learning_reward(transitions, OmegaConf.merge(algo, {"aoi_shaping": False}))
+    plain = learning_reward(transitions, OmegaConf.merge(algo, {"aoi_shaping": False}))
     torch.testing.assert_close(plain, 0.5 * torch.tensor([[-16.0], [-12.0]]))
