@@ -13,9 +13,9 @@ from torchrl.objectives import DQNLoss
 from .learner import Learner
 from .modules import HybridEGreedyModule, make_pddpg_modules, make_pdqn_modules
 from .objectives import PDDPGLoss, PDQNLoss
-from .policies import FixedPolicy, GreedyPolicy, RandomPolicy, TowardDeviceRule
+from .policies import FixedPolicy, GreedyPolicy, RandomPolicy, RolloutPolicy, TowardDeviceRule
 
-HEURISTICS = {"random": RandomPolicy, "fixed": FixedPolicy, "greedy": GreedyPolicy}
+HEURISTICS = {"random": RandomPolicy, "fixed": FixedPolicy, "greedy": GreedyPolicy, "rollout": RolloutPolicy}
 
 
 @dataclass

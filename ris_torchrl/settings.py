@@ -10,7 +10,9 @@ from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
+from .envs.config import PHASE_CONTROLLERS
 from .policies.heuristics import GREEDY_SCHEDULES
+from .policies.rollout import ROLLOUT_SCORES
 
 
 def _number(value: Any) -> bool:
@@ -91,11 +93,37 @@ GREEDY = {
     "ris_waypoint": (boolean, "true or false"),
     "schedule": (one_of(*GREEDY_SCHEDULES), f"one of {', '.join(GREEDY_SCHEDULES)}"),
 }
+ROLLOUT = {
+    "horizon": (integer(1, 10**6), "an integer in [1, 10^6]"),
+    "samples": (integer(1, 65536), "an integer in [1, 65536]"),
+    "score": (one_of(*ROLLOUT_SCORES), f"one of {', '.join(ROLLOUT_SCORES)}"),
+}
 TOP = {
     "seed": SEED,
     "threads": (lambda v: v is None or integer(1, 1024)(v), "null or an integer in [1, 1024]"),
 }
-KINDS = ("pdqn", "pddpg", "dqn", "heuristic")
+PPO = {
+    "action": (one_of("hybrid", "candidates"), "one of hybrid, candidates"),
+    "greedy_prior": (number(-BIG, BIG), f"a number in [-{BIG:g}, {BIG:g}]"),
+    "envs": (integer(1, 65536), "an integer in [1, 65536]"),
+    "train_phase": (lambda v: v is None or v in PHASE_CONTROLLERS, f"null or one of {', '.join(PHASE_CONTROLLERS)}"),
+    "hidden_sizes": LEARNER["hidden_sizes"],
+    "init_std": (number(0, BIG, low_open=True), f"a number in (0, {BIG:g}]"),
+    "lr": (number(0, BIG, low_open=True), f"a number in (0, {BIG:g}]"),
+    "anneal_lr": (boolean, "true or false"),
+    "epochs": (integer(1, 1000), "an integer in [1, 1000]"),
+    "minibatch_size": (integer(1), "an integer >= 1"),
+    "clip_epsilon": (number(0, 1, low_open=True), "a number in (0, 1]"),
+    "entropy_coeff": (number(0, BIG), f"a number in [0, {BIG:g}]"),
+    "param_entropy_coeff": (number(0, BIG), f"a number in [0, {BIG:g}]"),
+    "critic_coeff": (number(0, BIG), f"a number in [0, {BIG:g}]"),
+    "grad_clip": LEARNER["grad_clip"],
+    "gamma": LEARNER["gamma"],
+    "lmbda": (number(0, 1), "a number in [0, 1]"),
+    "reward_scale": LEARNER["reward_scale"],
+    "aoi_shaping": LEARNER["aoi_shaping"],
+}
+KINDS = ("pdqn", "pddpg", "dqn", "ppo", "heuristic")
 
 
 def check_settings(cfg: DictConfig) -> None:
@@ -118,6 +146,13 @@ def check_settings(cfg: DictConfig) -> None:
         if cfg.algo.name == "greedy":
             for key, rule in GREEDY.items():
                 check(f"algo.{key}", rule)
+        if cfg.algo.name == "rollout":
+            for key, rule in ROLLOUT.items():
+                check(f"algo.{key}", rule)
+        return
+    if cfg.algo.kind == "ppo":
+        for key, rule in PPO.items():
+            check(f"algo.{key}", rule)
         return
     for key, rule in LEARNER.items():
         check(f"algo.{key}", rule)

@@ -27,7 +27,7 @@ from .agents import HEURISTICS
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate
 from .harness import TrainingDiverged, TrainingRun, finish
-from .loops import policy_factory, train_offpolicy
+from .loops import LOOPS, POLICY_FACTORIES
 from .settings import check_settings
 
 conf.register_configs()
@@ -40,6 +40,8 @@ def heuristic_policy(algo: DictConfig, seed: int):
         options = {"seed": seed}
     elif algo.name == "greedy":
         options = {"ris_waypoint": algo.ris_waypoint, "schedule": algo.schedule}
+    elif algo.name == "rollout":
+        options = {"horizon": algo.horizon, "samples": algo.samples, "score": algo.score, "seed": seed}
     return lambda env: HEURISTICS[algo.name](env, **options)
 
 
@@ -48,7 +50,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     run = TrainingRun(cfg, run_dir)
     if cfg.algo.kind == "heuristic":
         return run.evaluate_only(heuristic_policy(cfg.algo, cfg.seed))
-    return train_offpolicy(run)
+    return LOOPS[cfg.algo.kind](run)
 
 
 def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
@@ -152,7 +154,7 @@ def eval_main(argv: list[str] | None = None) -> None:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
     algo, trainer = cfg.algo, cfg.trainer
-    make_policy = policy_factory(algo, RISUAVEnv(system, batch_size=(1,)))
+    make_policy = POLICY_FACTORIES[algo.kind](algo, RISUAVEnv(system, batch_size=(1,)))
     params = {name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")}
     episodes = args.episodes or trainer.eval_episodes
     summary, rollout, eval_env = evaluate(make_policy(params), system, episodes, trainer.eval_seed)

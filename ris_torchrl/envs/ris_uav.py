@@ -247,9 +247,12 @@ class RISUAVEnv(EnvBase):
         )
 
     def position_of(self, scheduled: torch.Tensor) -> torch.Tensor:
-        """Horizontal position (..., 2), m, of the device indexed by ``scheduled`` (...)."""
-        index = scheduled[..., None, None].expand(*scheduled.shape, 1, 2)
-        return self.device_positions.gather(-2, index).squeeze(-2)
+        """Horizontal position (*batch, *E, 2), m, of the devices indexed by ``scheduled``
+        (*batch, *E): the env's batch dimensions, then any others (e.g. candidates)."""
+        batch = self.device_positions.shape[:-2]
+        flat = scheduled.reshape(*batch, -1)
+        index = flat[..., None].expand(*flat.shape, 2)
+        return self.device_positions.gather(-2, index).reshape(*scheduled.shape, 2)
 
     def _ris_links(self) -> None:
         """Cache the parts of the RIS-IoTD links that only depend on the layout (Eq. 4), for every

@@ -1,8 +1,9 @@
-"""Losses of P-DQN / MP-DQN and P-DDPG in TorchRL's ``LossModule`` conventions."""
+"""Losses of P-DQN / MP-DQN, P-DDPG and hybrid PPO in TorchRL's ``LossModule`` conventions."""
 
 from .hybrid_actor_critic import HybridActorCriticLoss
 from .inverting_gradients import invert_gradients
 from .pddpg import PDDPGLoss
 from .pdqn import PDQNLoss
+from .ppo import HybridPPOLoss
 
-__all__ = ["HybridActorCriticLoss", "PDDPGLoss", "PDQNLoss", "invert_gradients"]
+__all__ = ["HybridActorCriticLoss", "HybridPPOLoss", "PDDPGLoss", "PDQNLoss", "invert_gradients"]

@@ -1,5 +1,6 @@
 """Non-learning policies: Random, Fixed and Greedy (the paper's baselines, section V, and Greedy)."""
 
-from .heuristics import FixedPolicy, GreedyPolicy, RandomPolicy, TowardDeviceRule
+from .heuristics import FixedPolicy, GreedyCandidates, GreedyPolicy, RandomPolicy, TowardDeviceRule
+from .rollout import RolloutPolicy
 
-__all__ = ["FixedPolicy", "GreedyPolicy", "RandomPolicy", "TowardDeviceRule"]
+__all__ = ["FixedPolicy", "GreedyCandidates", "GreedyPolicy", "RandomPolicy", "RolloutPolicy", "TowardDeviceRule"]

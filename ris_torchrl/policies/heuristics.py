@@ -48,16 +48,21 @@ class _HeuristicPolicy(TensorDictModuleBase):
 
     def _write(self, tensordict: TensorDictBase, scheduled, move, delta) -> TensorDictBase:
         """Write the action that flies ``move`` (m, in [-a_max, a_max]^2) in the env's move frame."""
-        n = self.config.n_devices
-        block_move = self.env.block_move_of(scheduled, tensordict["uav_position"], move)
-        block = torch.cat([block_move, delta[..., None]], -1)
-        params = torch.zeros(*scheduled.shape, n, PARAMS_PER_DEVICE, device=move.device)
-        params.scatter_(
-            -2, scheduled[..., None, None].expand(*scheduled.shape, 1, PARAMS_PER_DEVICE), block[..., None, :]
-        )
         tensordict["action", "discrete"] = scheduled
-        tensordict["action", "params"] = params.flatten(-2)
+        tensordict["action", "params"] = action_params(self.env, scheduled, tensordict["uav_position"], move, delta)
         return tensordict
+
+
+def action_params(env: RISUAVEnv, scheduled, position, move, delta) -> torch.Tensor:
+    """The env's parameter vector (*batch, *E, 3 N) of the actions that schedule ``scheduled``
+    (*batch, *E), fly ``move`` (..., 2), m, in [-a_max, a_max]^2 from ``position`` (broadcast to
+    ``move``) and charge ``delta`` s: the scheduled device's block set in the env's move frame,
+    the other blocks zero."""
+    n = env.config.n_devices
+    block = torch.cat([env.block_move_of(scheduled, position, move), delta[..., None]], -1)
+    params = torch.zeros(*scheduled.shape, n, PARAMS_PER_DEVICE, device=move.device)
+    params.scatter_(-2, scheduled[..., None, None].expand(*scheduled.shape, 1, PARAMS_PER_DEVICE), block[..., None, :])
+    return params.flatten(-2)
 
 
 class RandomPolicy(_HeuristicPolicy):
@@ -145,6 +150,18 @@ class GreedyPolicy(_HeuristicPolicy):
     def _can_upload(self, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
         return can_upload(self.config, upload_time, energy)
 
+    def waypoints(self, position: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
+        """Where (..., N, 2), m, the UAV at ``position`` (..., 2) flies when device n is the target:
+        the device, or its serving RIS when n can upload from above the RIS and the RIS is nearer."""
+        cfg, env = self.config, self.env
+        devices = env.device_positions.expand(*position.shape[:-1], cfg.n_devices, 2)
+        if not self.ris_waypoint or cfg.phase == "off":
+            return devices
+        ris = serving_ris(with_height(devices, 0.0), env.ris_positions)[..., :2]
+        from_ris = self._can_upload(self._upload_time(ris).diagonal(dim1=-2, dim2=-1), energy)
+        nearer = distance(ris, position[..., None, :]) < distance(devices, position[..., None, :])
+        return torch.where((from_ris & nearer)[..., None], ris, devices)
+
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Write the greedy device, move and charging time (see the class docstring)."""
         cfg, env = self.config, self.env
@@ -153,15 +170,8 @@ class GreedyPolicy(_HeuristicPolicy):
         overhead = self._upload_time(env.device_positions).diagonal(dim1=-2, dim2=-1)
         ready = self._can_upload(overhead, energy)
         target = torch.where(ready | ~ready.any(-1, keepdim=True), aoi, unavailable).argmax(-1)
-        device = env.position_of(target)
-        waypoint = device
-        if self.ris_waypoint and cfg.phase != "off":
-            ris = serving_ris(with_height(device, 0.0), env.ris_positions)[..., :2]
-            from_ris = self._can_upload(self._upload_time(ris[..., None, :])[..., 0, :], energy)
-            from_ris = from_ris.gather(-1, target[..., None]).squeeze(-1)
-            nearer = distance(ris, position) < distance(device, position)
-            waypoint = torch.where((from_ris & nearer)[..., None], ris, device)
-        move = (waypoint - position).clamp(-cfg.a_max, cfg.a_max)
+        waypoint = self.waypoints(position, energy).gather(-2, target[..., None, None].expand(*target.shape, 1, 2))
+        move = (waypoint.squeeze(-2) - position).clamp(-cfg.a_max, cfg.a_max)
         upload_time = self._upload_time((position + move)[..., None, :])[..., 0, :]
         can_upload = self._can_upload(upload_time, energy)
         if self.schedule == "target":
@@ -172,6 +182,44 @@ class GreedyPolicy(_HeuristicPolicy):
         tau = upload_time.gather(-1, scheduled[..., None]).squeeze(-1)
         delta = torch.where(uploads, cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
         return self._write(tensordict, scheduled, move, delta)
+
+
+class GreedyCandidates(nn.Module):
+    """The K = N + 2 candidate actions of each state, from Greedy's rules: 0 Greedy's own action;
+    1 + n: fly as Greedy would with device n as its target, schedule n, charge the slot minus
+    n's upload time from the new position (the whole slot if n cannot upload there); N + 1:
+    Greedy's move and device with a whole-slot charge. The rollout planner chooses among them,
+    and so does ``algo=hppo`` with ``algo.action=candidates``.
+
+    ``forward(tensordict) -> (discrete (..., K), params (..., K, 3 N))`` reads
+    ``uav_position``, ``aoi`` and ``energy``.
+    """
+
+    def __init__(self, env: RISUAVEnv, margin: float = 2.0):
+        super().__init__()
+        self.greedy = GreedyPolicy(env, margin=margin)
+        self.env, self.config = env, env.config
+
+    @property
+    def size(self) -> int:
+        """K, the number of candidates."""
+        return self.config.n_devices + 2
+
+    def forward(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor]:
+        cfg, greedy = self.config, self.greedy
+        position, energy = tensordict["uav_position"], tensordict["energy"]
+        chosen = greedy(tensordict.select("uav_position", "aoi", "energy").clone(False))
+        greedy_device, greedy_params = chosen["action", "discrete"], chosen["action", "params"]
+        moves = (greedy.waypoints(position, energy) - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)
+        tau = greedy._upload_time(position[..., None, :] + moves).diagonal(dim1=-2, dim2=-1)  # (..., N)
+        delta = torch.where(greedy._can_upload(tau, energy), cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
+        devices = torch.arange(cfg.n_devices, device=position.device).expand_as(tau)
+        per_device = action_params(self.env, devices, position[..., None, :], moves, delta)
+        charge_only = greedy_params.unflatten(-1, (cfg.n_devices, PARAMS_PER_DEVICE)).clone()
+        charge_only[..., 2].scatter_(-1, greedy_device[..., None], cfg.t_d)  # Greedy's block charges all slot
+        discrete = torch.cat([greedy_device[..., None], devices, greedy_device[..., None]], -1)
+        params = torch.cat([greedy_params[..., None, :], per_device, charge_only.flatten(-2)[..., None, :]], -2)
+        return discrete, params
 
 
 class TowardDeviceRule(nn.Module):

@@ -1,0 +1,246 @@
+"""Policy and value modules of hybrid PPO (``algo=hppo``) for any hybrid-action env.
+
+The policy (H-PPO, Fan et al. 2019) is a TorchRL ``ProbabilisticActor`` over a
+``CompositeDistribution``: a categorical over the K discrete actions and a tanh-bounded Gaussian
+(``TanhNormal``) over all P parameters, from one network with a state-independent log-std. Only
+the chosen action's block reaches the env, so the parameters' log-probability and entropy count
+that block alone (`masked_log_prob`, `masked_entropy`): at collection (`MaskedLogProb`, after
+the actor) and in the loss (`ris_torchrl.objectives.HybridPPOLoss`) through the same functions.
+
+The ``candidates`` structure replaces the hybrid action by a categorical over candidate actions
+built by a rule (`ris_torchrl.policies.GreedyCandidates`); a fixed logit bias on candidate 0
+(Greedy's own action) is the prior, and with the learned logits at zero the greedy policy is
+exactly Greedy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+from tensordict import TensorDict, TensorDictBase
+from tensordict.nn import (
+    CompositeDistribution,
+    TensorDictModule,
+    TensorDictModuleBase,
+    TensorDictSequential,
+    set_composite_lp_aggregate,
+)
+from torch import distributions as D
+from torch import nn
+from torchrl.modules import MLP, ProbabilisticActor, TanhNormal, ValueOperator
+
+from .layout import HybridActionLayout
+
+DISCRETE, PARAMS = ("action", "discrete"), ("action", "params")
+LOG_PROB_KEYS = [("action", "discrete_log_prob"), ("action", "params_log_prob")]
+ENTROPY_KEYS = [("action", "discrete_entropy"), ("action", "params_entropy")]
+CANDIDATE = ("action", "candidate")
+
+
+def use_component_log_probs() -> None:
+    """TensorDict's global switch: composite distributions keep one log-prob per component
+    (``("action", "discrete_log_prob")``, ``("action", "params_log_prob")``). Call before building
+    a hybrid actor; ``ClipPPOLoss`` then sums the components into one joint ratio."""
+    set_composite_lp_aggregate(False).set()
+
+
+def _chosen_block(layout: HybridActionLayout, discrete: torch.Tensor) -> torch.Tensor:
+    """Boolean (..., P): True on the parameter block of the chosen discrete action."""
+    return layout.block_mask().to(discrete.device)[discrete]
+
+
+def _elementwise(params_dist: TanhNormal) -> D.Distribution:
+    """The TanhNormal's per-entry distribution (its Normal and squashing, without the sum over entries)."""
+    return D.TransformedDistribution(params_dist.root_dist, params_dist.transforms)
+
+
+def masked_log_prob(dist: CompositeDistribution, action: TensorDictBase, layout: HybridActionLayout) -> TensorDict:
+    """log pi of the discrete action and of the chosen block's parameters (the other blocks do not count)."""
+    discrete, params = action.get(DISCRETE), action.get(PARAMS)
+    per_entry = _elementwise(dist.dists[PARAMS]).log_prob(params)
+    chosen = _chosen_block(layout, discrete)
+    log_probs = {
+        LOG_PROB_KEYS[0]: dist.dists[DISCRETE].log_prob(discrete),
+        LOG_PROB_KEYS[1]: torch.where(chosen, per_entry, torch.zeros_like(per_entry)).sum(-1),
+    }
+    return TensorDict(log_probs, batch_size=discrete.shape)
+
+
+def masked_entropy(dist: CompositeDistribution, discrete: torch.Tensor, layout: HybridActionLayout) -> TensorDict:
+    """The categorical's entropy and the chosen block's Gaussian entropy (before the squashing,
+    which has no closed form; the usual stand-in)."""
+    per_entry = dist.dists[PARAMS].root_dist.entropy()
+    chosen = _chosen_block(layout, discrete)
+    entropies = {
+        ENTROPY_KEYS[0]: dist.dists[DISCRETE].entropy(),
+        ENTROPY_KEYS[1]: torch.where(chosen, per_entry, torch.zeros_like(per_entry)).sum(-1),
+    }
+    return TensorDict(entropies, batch_size=discrete.shape)
+
+
+class HybridPolicyNet(nn.Module):
+    """Observation (..., D) -> logits (..., K), Gaussian loc (..., P) and scale (..., P): one tanh
+    MLP trunk, a linear head per output (initialised small, so the first policy is near
+    uniform over K and mid-range in P), a learned state-independent log-std."""
+
+    def __init__(self, in_features: int, layout: HybridActionLayout, hidden_sizes: Sequence[int], init_std: float):
+        super().__init__()
+        k, p = layout.num_actions, layout.num_params
+        self.trunk = MLP(in_features=in_features, out_features=hidden_sizes[-1], num_cells=list(hidden_sizes[:-1]),
+                         activation_class=nn.Tanh, activate_last_layer=True)  # fmt: skip
+        self.head = nn.Linear(hidden_sizes[-1], k + p)
+        nn.init.orthogonal_(self.head.weight, gain=0.01)
+        nn.init.zeros_(self.head.bias)
+        self.log_std = nn.Parameter(torch.full((p,), float(torch.tensor(init_std).log())))
+        self.k = k
+
+    def forward(self, observation: torch.Tensor):
+        out = self.head(self.trunk(observation))
+        return out[..., : self.k], out[..., self.k :], self.log_std.exp().expand_as(out[..., self.k :])
+
+
+class MaskedLogProb(TensorDictModuleBase):
+    """After the actor at collection: rewrite the stored log-probs with `masked_log_prob`, from
+    the distribution parameters the actor wrote (no second forward)."""
+
+    def __init__(self, actor: ProbabilisticActor, layout: HybridActionLayout):
+        super().__init__()
+        self.dist_module, self.layout = actor.module[-1], layout
+        self.in_keys = [*actor.module[-1].in_keys, DISCRETE, PARAMS]
+        self.out_keys = LOG_PROB_KEYS
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        dist = self.dist_module.get_dist(tensordict)
+        tensordict.update(masked_log_prob(dist, tensordict, self.layout))
+        return tensordict
+
+
+def make_hybrid_actor(
+    in_key, in_features: int, layout: HybridActionLayout, hidden_sizes: Sequence[int], init_std: float = 0.5
+) -> ProbabilisticActor:
+    """The hybrid policy: writes ``("action", "discrete")``, ``("action", "params")`` and their
+    (unmasked) log-probs; follow it with `MaskedLogProb` when collecting."""
+    use_component_log_probs()
+    net = TensorDictModule(
+        HybridPolicyNet(in_features, layout, hidden_sizes, init_std),
+        in_keys=[in_key],
+        out_keys=[("dist", "discrete", "logits"), ("dist", "params", "loc"), ("dist", "params", "scale")],
+    )
+    return ProbabilisticActor(
+        net,
+        in_keys={"params": "dist"},  # CompositeDistribution(params=...)
+        out_keys=[DISCRETE, PARAMS],
+        distribution_class=CompositeDistribution,
+        distribution_kwargs={
+            "distribution_map": {"discrete": D.Categorical, "params": TanhNormal},
+            "name_map": {"discrete": DISCRETE, "params": PARAMS},
+            "extra_kwargs": {"params": {"low": layout.low, "high": layout.high}},
+        },
+        return_log_prob=True,
+    )
+
+
+class PriorLogits(nn.Module):
+    """Logits of a candidate policy: an MLP's (last layer initialised at zero) plus a fixed bias
+    ``prior`` on candidate 0."""
+
+    def __init__(self, in_features: int, num_candidates: int, hidden_sizes: Sequence[int], prior: float):
+        super().__init__()
+        self.net = MLP(in_features=in_features, out_features=num_candidates, num_cells=list(hidden_sizes),
+                       activation_class=nn.Tanh)  # fmt: skip
+        nn.init.zeros_(self.net[-1].weight)
+        nn.init.zeros_(self.net[-1].bias)
+        bias = torch.zeros(num_candidates)
+        bias[0] = prior
+        self.register_buffer("prior", bias)
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        return self.net(features) + self.prior
+
+
+def make_candidate_actor(
+    in_key, in_features: int, num_candidates: int, hidden_sizes: Sequence[int], prior: float
+) -> ProbabilisticActor:
+    """A categorical policy over candidate actions: writes ``("action", "candidate")`` and its log-prob."""
+    net = TensorDictModule(
+        PriorLogits(in_features, num_candidates, hidden_sizes, prior), in_keys=[in_key], out_keys=["logits"]
+    )
+    return ProbabilisticActor(
+        net,
+        in_keys=["logits"],
+        out_keys=[CANDIDATE],
+        distribution_class=D.Categorical,
+        return_log_prob=True,
+        log_prob_key=("action", "candidate_log_prob"),
+    )
+
+
+class PolicyInput(TensorDictModuleBase):
+    """The networks' input ``"policy_input"``: the observation, then (``time``) the slot as a
+    fraction of the episode (values depend on the time left), then (``candidates``) per candidate
+    its charging time / t_d and its device's AoI / T, and the one-hot device of candidate 0."""
+
+    def __init__(self, n_slots: int | None = None, candidates=None, out_key: str = "policy_input"):
+        super().__init__()
+        self.n_slots, self.candidates, self.out_key = n_slots, candidates, out_key
+        self.in_keys = ["observation"] + (["slot"] if n_slots else [])
+        if candidates is not None:
+            self.in_keys += ["uav_position", "aoi", "energy"]
+        self.out_keys = [out_key] + (
+            [("candidates", "discrete"), ("candidates", "params")] if candidates is not None else []
+        )
+
+    def in_features(self, observation_size: int) -> int:
+        extra = 1 if self.n_slots else 0
+        if self.candidates is not None:
+            extra += 2 * self.candidates.size + self.candidates.config.n_devices
+        return observation_size + extra
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        parts = [tensordict["observation"]]
+        if self.n_slots:
+            parts.append(tensordict["slot"].to(parts[0].dtype)[..., None] / self.n_slots)
+        if self.candidates is not None:
+            cfg = self.candidates.config
+            discrete, params = self.candidates(tensordict)
+            blocks = params.unflatten(-1, (cfg.n_devices, 3))
+            delta = blocks.gather(-2, discrete[..., None, None].expand(*discrete.shape, 1, 3))[..., 0, 2]
+            aoi = tensordict["aoi"].gather(-1, discrete) / cfg.n_slots
+            greedy = nn.functional.one_hot(discrete[..., 0], cfg.n_devices).to(delta.dtype)
+            parts += [delta / cfg.t_d, aoi, greedy]
+            tensordict["candidates", "discrete"], tensordict["candidates", "params"] = discrete, params
+        tensordict[self.out_key] = torch.cat(parts, -1)
+        return tensordict
+
+
+def make_value(observation_size: int, n_slots: int | None, hidden_sizes: Sequence[int]) -> TensorDictSequential:
+    """The state-value network V(s) (a tanh MLP) on the observation and (``n_slots``) the time,
+    writing ``"state_value"``."""
+    inputs = PolicyInput(n_slots, out_key="value_input")
+    net = MLP(
+        in_features=inputs.in_features(observation_size), out_features=1, num_cells=list(hidden_sizes),
+        activation_class=nn.Tanh,
+    )  # fmt: skip
+    return TensorDictSequential(inputs, ValueOperator(net, in_keys=["value_input"]))
+
+
+class ChosenCandidate(TensorDictModuleBase):
+    """Write the env's hybrid action of the chosen candidate."""
+
+    in_keys = [CANDIDATE, ("candidates", "discrete"), ("candidates", "params")]
+    out_keys = [DISCRETE, PARAMS]
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        pick = tensordict[CANDIDATE][..., None]
+        params = tensordict["candidates", "params"]
+        tensordict[DISCRETE] = tensordict["candidates", "discrete"].gather(-1, pick).squeeze(-1)
+        tensordict[PARAMS] = params.gather(-2, pick[..., None].expand(*pick.shape, params.shape[-1])).squeeze(-2)
+        return tensordict
+
+
+def collection_policy(inputs: PolicyInput, actor: ProbabilisticActor, layout: HybridActionLayout | None):
+    """The whole policy as the env sees it: the input features, the actor, then the masked
+    log-probs (hybrid) or the chosen candidate's action (candidates)."""
+    tail = ChosenCandidate() if inputs.candidates is not None else MaskedLogProb(actor, layout)
+    return TensorDictSequential(inputs, actor, tail)
