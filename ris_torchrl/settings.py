@@ -105,7 +105,6 @@ TOP = {
 PPO = {
     "action": (one_of("hybrid", "candidates"), "one of hybrid, candidates"),
     "greedy_prior": (number(-BIG, BIG), f"a number in [-{BIG:g}, {BIG:g}]"),
-    "envs": (integer(1, 65536), "an integer in [1, 65536]"),
     "train_phase": (lambda v: v is None or v in PHASE_CONTROLLERS, f"null or one of {', '.join(PHASE_CONTROLLERS)}"),
     "hidden_sizes": LEARNER["hidden_sizes"],
     "init_std": (number(0, BIG, low_open=True), f"a number in (0, {BIG:g}]"),

@@ -5,8 +5,8 @@
 #   ris-train resume=runs/ipdqn/2026-...       continue an interrupted run
 defaults:
   - env: system          # the SystemConfig dataclass (every field, validated)
+  - trainer: default      # before algo: an algo may choose its own budget (algo/hppo.yaml)
   - algo: ipdqn
-  - trainer: default
   - logger: csv
   - _self_
 

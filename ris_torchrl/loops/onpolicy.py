@@ -1,4 +1,4 @@
-"""The on-policy loop of hybrid PPO (``algo=hppo``): each generation, ``algo.envs`` whole episodes
+"""The on-policy loop of hybrid PPO (``algo=hppo``): each generation, ``trainer.envs`` whole episodes
 of the stochastic policy from a TorchRL ``Collector``, GAE advantages, then ``algo.epochs``
 passes of minibatch ``ClipPPOLoss`` steps (`ris_torchrl.objectives.HybridPPOLoss` for the hybrid
 action)."""
@@ -90,13 +90,13 @@ def policy_factory(algo: DictConfig, env: EnvBase | None = None):
 
 
 def train_onpolicy(run: TrainingRun) -> dict:
-    """Train hybrid PPO on ``algo.envs`` episodes per generation (phase ``algo.train_phase`` in training)."""
+    """Train hybrid PPO on ``trainer.envs`` episodes per generation (phase ``algo.train_phase`` in training)."""
     cfg, system, algo, trainer = run.cfg, run.system, run.algo, run.trainer
     training = system.replace(random_start=trainer.exploring_starts, phase=algo.train_phase or system.phase)
-    env = RISUAVEnv(training, batch_size=(algo.envs,), device=cfg.device, seed=cfg.seed)
+    env = RISUAVEnv(training, batch_size=(trainer.envs,), device=cfg.device, seed=cfg.seed)
     parts = build_hppo(algo, env)
     loss = parts.loss
-    frames_per_generation = algo.envs * system.n_slots
+    frames_per_generation = trainer.envs * system.n_slots
     collector = Collector(
         env,
         parts.policy,
@@ -134,7 +134,7 @@ def train_onpolicy(run: TrainingRun) -> dict:
 
     batches = iter(collector)
     for generation in run.generations(state):
-        # collect algo.envs whole episodes of the stochastic policy
+        # collect trainer.envs whole episodes of the stochastic policy
         tic = time.perf_counter()
         batch = next(batches)
         fitness = batch["next", "reward"].sum((-2, -1))  # episode returns (the env's reward)
@@ -146,7 +146,7 @@ def train_onpolicy(run: TrainingRun) -> dict:
         tic = time.perf_counter()
         with torch.no_grad():
             loss.value_estimator(batch)
-        data = batch.reshape(-1)
+        data = batch.reshape(-1).select(*loss.in_keys, "advantage", "value_target", strict=False)
         logs = []
         for _ in range(algo.epochs):
             for index in torch.randperm(data.shape[0], generator=generator).split(algo.minibatch_size):

@@ -1,24 +1,27 @@
+# @package _global_
 # Hybrid PPO (beyond the paper): a categorical device and tanh-bounded Gaussian parameters from one
 # policy network (H-PPO), TorchRL's ClipPPOLoss with the unused blocks masked, GAE, a Collector over
-# `envs` whole episodes per generation (docs/agents.md, "Hybrid PPO").
-name: hppo
-kind: ppo
-action: hybrid            # hybrid: the env's (device, move, charge); candidates: one of Greedy's candidate actions
-greedy_prior: 0.0         # candidates: fixed logit bias on Greedy's own action (0: none)
-envs: 512                 # episodes per generation (one batch of the env)
-train_phase: optimal      # phase controller in training (null: env.phase); evaluation uses env.phase
-hidden_sizes: [128, 128]
-init_std: 0.5             # initial std of the Gaussian before the tanh squashing
-lr: 6.0e-4
-anneal_lr: true           # linearly to zero over trainer.generations
-epochs: 8                 # passes over each generation's data
-minibatch_size: 4096
-clip_epsilon: 0.2
-entropy_coeff: 0.01       # the device's (or candidate's) categorical
-param_entropy_coeff: 0.0  # the chosen block's Gaussian
-critic_coeff: 0.5
-grad_clip: 0.5
-gamma: 0.99
-lmbda: 0.95
-reward_scale: 0.01        # rewards enter the loss scaled (fitness is not)
-aoi_shaping: true         # potential-based shaping (loops.learning_reward)
+# `trainer.envs` whole episodes per generation (docs/agents.md, "Hybrid PPO").
+defaults:
+  - override /trainer: ppo   # its own budget (trainer=smoke on the command line still wins)
+algo:
+  name: hppo
+  kind: ppo
+  action: hybrid            # hybrid: the env's (device, move, charge); candidates: one of Greedy's candidate actions
+  greedy_prior: 0.0         # candidates: fixed logit bias on Greedy's own action (0: none)
+  train_phase: optimal      # phase controller in training (null: env.phase); evaluation uses env.phase
+  hidden_sizes: [128, 128]
+  init_std: 0.5             # initial std of the Gaussian before the tanh squashing
+  lr: 6.0e-4
+  anneal_lr: true           # linearly to zero over trainer.generations
+  epochs: 8                 # passes over each generation's data
+  minibatch_size: 4096
+  clip_epsilon: 0.2
+  entropy_coeff: 0.01       # the device's (or candidate's) categorical
+  param_entropy_coeff: 0.0  # the chosen block's Gaussian
+  critic_coeff: 0.5
+  grad_clip: 0.5
+  gamma: 0.99
+  lmbda: 0.95
+  reward_scale: 0.01        # rewards enter the loss scaled (fitness is not)
+  aoi_shaping: true         # potential-based shaping (loops.learning_reward)

@@ -1,0 +1,59 @@
+"""End-to-end training throughput: env steps consumed per second of training (collection and
+learning, evaluations excluded) of each learner at its default settings, side by side in one run.
+
+    python benchmarks/learner_throughput.py [--generations 3] [--algos ipdqn dqn hppo hppo_candidates]
+
+Each learner trains through ``ris_torchrl.train.train`` (the ``ris-train`` loop itself) for a few
+generations of the default scenario and trainer; its rate is the frames of those generations over
+their rollout and update seconds from ``metrics.csv``, the first generation left out (warm-up).
+The ratio column is against AO-IPDQN. Figures go to benchmarks/README.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import tempfile
+from pathlib import Path
+
+import torch
+from hydra import compose, initialize_config_module
+
+import ris_torchrl.train as ris_train
+
+
+def steps_per_second(algo: str, generations: int, directory: Path) -> tuple[float, int]:
+    """Env steps per second of ``algo``'s training loop, and the env steps of one generation."""
+    with initialize_config_module("ris_torchrl.conf", version_base=None):
+        cfg = compose(
+            "config",
+            overrides=[f"algo={algo}", f"trainer.generations={generations}", f"trainer.eval_every={generations}",
+                       "trainer.eval_episodes=1", "trainer.progress=false", "threads=1"],
+        )  # fmt: skip
+    ris_train.train(cfg, directory / algo)
+    rows = list(csv.DictReader((directory / algo / "metrics.csv").open()))[1:]
+    frames = int(rows[0]["frames"]) // int(rows[0]["generation"])
+    seconds = sum(float(row["rollout_s"]) + float(row["update_s"]) for row in rows)
+    return frames * len(rows) / seconds, frames
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--generations", type=int, default=3, help="generations per learner (the first is warm-up)")
+    parser.add_argument("--algos", nargs="+", default=["ipdqn", "dqn", "hppo", "hppo_candidates"])
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+    rates = {}
+    with tempfile.TemporaryDirectory() as directory:
+        for algo in args.algos:
+            rates[algo] = steps_per_second(algo, args.generations, Path(directory))
+    print(f"torch {torch.__version__}, 1 thread, {args.generations - 1} timed generations per learner\n")
+    print("| learner | env steps per generation | env steps/s (learning included) | ratio to ipdqn |")
+    print("| --- | --- | --- | --- |")
+    base = rates.get("ipdqn", next(iter(rates.values())))[0]
+    for algo, (rate, frames) in rates.items():
+        print(f"| {algo} | {frames:,} | {rate:,.0f} | {rate / base:.1f} |")
+
+
+if __name__ == "__main__":
+    main()

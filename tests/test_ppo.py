@@ -1,0 +1,139 @@
+"""Hybrid PPO (``algo=hppo``): the masked log-probabilities, the ratio before the first step, any
+hybrid env, exact resume, and learning on a reduced scenario."""
+
+from __future__ import annotations
+
+import csv
+import shutil
+
+import pytest
+import torch
+from hydra import compose, initialize_config_module
+from tensordict import TensorDict
+from torchrl.collectors import Collector
+from torchrl.modules import TanhNormal
+
+import ris_torchrl.train as ris_train
+from hybrid_tasks import HybridBandit, ToyHybridGym
+from ris_torchrl import RISUAVEnv, SystemConfig, checkpoint
+from ris_torchrl.envs import HybridGymEnv
+from ris_torchrl.loops import build_hppo
+from ris_torchrl.modules.layout import HybridActionLayout
+from ris_torchrl.modules.ppo import LOG_PROB_KEYS
+
+SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
+
+
+def config(*overrides: str):
+    with initialize_config_module("ris_torchrl.conf", version_base=None):
+        return compose("config", overrides=[*SMOKE, *overrides])
+
+
+def hppo_algo(*overrides: str):
+    return config("algo=hppo", *overrides).algo
+
+
+def collect(env, policy, frames: int):
+    collector = Collector(env, policy, frames_per_batch=frames, total_frames=-1, auto_register_policy_transforms=False)
+    return next(iter(collector))
+
+
+def test_the_stored_log_prob_counts_the_chosen_block_only():
+    """Each sample's stored parameter log-prob equals a TanhNormal over its chosen block alone,
+    built here from the actor's loc and scale (blocks of sizes 1, 2, 1 with mixed bounds)."""
+    torch.manual_seed(0)
+    env = HybridBandit(num_envs=32)
+    parts = build_hppo(hppo_algo("algo.hidden_sizes=[16,16]"), env)
+    batch = parts.policy(env.reset())
+    layout = HybridActionLayout.from_spec(env.action_spec, env.param_sizes)
+    starts = torch.tensor([0, 1, 3, 4])
+    for i in range(batch.shape[0]):
+        k = batch["action", "discrete"][i].item()
+        block = slice(starts[k].item(), starts[k + 1].item())
+        loc, scale = batch["dist", "params", "loc"][i, block], batch["dist", "params", "scale"][i, block]
+        alone = TanhNormal(loc, scale, low=layout.low[block], high=layout.high[block])
+        expected = alone.log_prob(batch["action", "params"][i, block])
+        assert batch[LOG_PROB_KEYS[1]][i].item() == pytest.approx(expected.item(), abs=1e-4)
+
+
+@pytest.mark.parametrize("action", ["hybrid", "candidates"])
+def test_the_ratio_is_one_before_the_first_gradient_step(action):
+    env = RISUAVEnv(SystemConfig(n_slots=8, n_devices=4), batch_size=(6,), seed=0)
+    parts = build_hppo(hppo_algo(f"algo.action={action}", "algo.greedy_prior=1.0"), env)
+    batch = collect(env, parts.policy, 48)
+    with torch.no_grad():
+        parts.loss.value_estimator(batch)
+        out = parts.loss(batch.reshape(-1))
+    assert out["mean_ratio"].item() == pytest.approx(1.0, abs=1e-5)
+    assert out["max_ratio"].item() == pytest.approx(1.0, abs=1e-5)
+
+
+def test_hppo_steps_any_hybrid_gym_env():
+    """On a gymnasium env with a Tuple(Discrete, Tuple(Box...)) action: collect, one gradient
+    step changes the actor, and the chosen blocks' parameters stay inside their Boxes."""
+    torch.manual_seed(0)
+    env = HybridGymEnv(ToyHybridGym("tuple"))
+    parts = build_hppo(hppo_algo("algo.hidden_sizes=[16,16]"), env)
+    batch = collect(env, parts.policy, 20)
+    low, high = env.action_spec["action", "params"].space.low, env.action_spec["action", "params"].space.high
+    assert ((batch["action", "params"] >= low) & (batch["action", "params"] <= high)).all()
+    before = TensorDict.from_module(parts.actor).data.clone()
+    parts.loss.value_estimator(batch)
+    out = parts.loss(batch)
+    optimizer = torch.optim.Adam(parts.loss.parameters(), lr=1e-2)
+    (out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]).backward()
+    optimizer.step()
+    after = TensorDict.from_module(parts.actor).data
+    assert not all(torch.equal(a, b) for a, b in zip(before.values(True, True), after.values(True, True)))
+
+
+def metrics_values(run_dir):
+    """metrics.csv without its wall-time columns."""
+    rows = list(csv.DictReader((run_dir / "metrics.csv").open()))
+    return [{k: v for k, v in row.items() if not k.endswith("_s")} for row in rows]
+
+
+@pytest.mark.parametrize("action", ["hybrid", "candidates"])
+def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypatch, action):
+    """The checkpoint of generation 2 (copied aside during an uninterrupted 4-generation run),
+    resumed, reproduces that run's metrics and summary value for value."""
+    overrides = [
+        "algo=hppo",
+        f"algo.action={action}",
+        "trainer.envs=8",
+        "algo.minibatch_size=64",
+        "algo.epochs=2",
+        "trainer.generations=4",
+        "trainer.eval_every=1",
+    ]
+    save = checkpoint.save_atomic
+
+    def save_and_copy(state, file):
+        written = save(state, file)
+        if state["generation"] == 2:
+            shutil.copytree(tmp_path / "run", tmp_path / "at2")
+        return written
+
+    monkeypatch.setattr(checkpoint, "save_atomic", save_and_copy)
+    summary = ris_train.train(config(*overrides), tmp_path / "run")
+    resumed = ris_train.train(config(*overrides, f"resume={tmp_path / 'at2'}"), tmp_path / "at2")
+    assert metrics_values(tmp_path / "at2") == metrics_values(tmp_path / "run")
+    assert resumed == summary
+
+
+def test_hppo_learns_a_reduced_scenario_far_beyond_random(tmp_path):
+    """Three devices in 200 m x 200 m, 24 slots: 25 generations of 64 episodes (about 20 s) take
+    hybrid PPO's evaluation return more than half of the way from Random's to Greedy's."""
+    area = ["env.x_max=200", "env.y_max=200", "env.ris_positions=[[100,100,20]]"]
+    scenario = ["env.n_devices=3", "env.n_slots=24", *area, "trainer.eval_episodes=16"]
+    training = [
+        "trainer.envs=64",
+        "algo.minibatch_size=512",
+        "algo.lr=3e-3",
+        "trainer.generations=25",
+        "trainer.eval_every=5",
+    ]
+    learned = ris_train.train(config("algo=hppo", *scenario, *training), tmp_path / "hppo")
+    random = ris_train.train(config("algo=random", *scenario), tmp_path / "random")
+    greedy = ris_train.train(config("algo=greedy", *scenario), tmp_path / "greedy")
+    assert learned["return"] > random["return"] + 0.5 * (greedy["return"] - random["return"]), (learned, random, greedy)
