@@ -1,7 +1,7 @@
 """AO-IPDQN from its parts in your own TorchRL loop: P-DQN modules, loss, prioritised replay and
 the ``EvolutionaryCollector`` (a GA population of actors) on the RIS-UAV env.
 
-``ris-train algo=ipdqn`` runs this pipeline (``ris_torchrl/train.py``); writing the loop
+``ris-train algo=ipdqn`` runs this pipeline (``ris_torchrl/loops/offpolicy.py``); writing the loop
 yourself lets you change any part: another env with the same hybrid action layout, another
 loss, another buffer, your own logging.
 

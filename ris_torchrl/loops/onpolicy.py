@@ -89,22 +89,33 @@ def policy_factory(algo: DictConfig, env: EnvBase | None = None):
     return make
 
 
+def ppo_update(loss: ClipPPOLoss, optimizer, data, algo: DictConfig, generator: torch.Generator) -> dict:
+    """The update step of hybrid PPO on one generation's transitions (advantages already in
+    ``data``): ``algo.epochs`` passes of shuffled minibatches, each one step of the summed
+    clipped-surrogate, value and entropy losses with the gradient norm clipped to
+    ``algo.grad_clip``. Returns the losses, entropy, KL estimate and clip fraction averaged over the steps."""
+    logs = []
+    for _ in range(algo.epochs):
+        for index in torch.randperm(data.shape[0], generator=generator).split(algo.minibatch_size):
+            out = loss(data[index])
+            total = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
+            optimizer.zero_grad()
+            total.backward()
+            torch.nn.utils.clip_grad_norm_(loss.parameters(), algo.grad_clip)
+            optimizer.step()
+            logs.append(out.select("loss_objective", "loss_critic", "entropy", "kl_approx", "clip_fraction").detach())
+    return {key: torch.stack([log[key] for log in logs]).mean().item() for key in logs[0].keys()}
+
+
 def train_onpolicy(run: TrainingRun) -> dict:
     """Train hybrid PPO on ``trainer.envs`` episodes per generation (phase ``algo.train_phase`` in training)."""
     cfg, system, algo, trainer = run.cfg, run.system, run.algo, run.trainer
     training = system.replace(random_start=trainer.exploring_starts, phase=algo.train_phase or system.phase)
     env = RISUAVEnv(training, batch_size=(trainer.envs,), device=cfg.device, seed=cfg.seed)
     parts = build_hppo(algo, env)
-    loss = parts.loss
-    frames_per_generation = trainer.envs * system.n_slots
-    collector = Collector(
-        env,
-        parts.policy,
-        frames_per_batch=frames_per_generation,
-        total_frames=-1,
-        reset_at_each_iter=True,
-        auto_register_policy_transforms=False,
-    )
+    loss, frames_per_generation = parts.loss, trainer.envs * system.n_slots
+    collector = Collector(env, parts.policy, frames_per_batch=frames_per_generation, total_frames=-1,
+                          reset_at_each_iter=True, auto_register_policy_transforms=False)  # fmt: skip
     optimizer = torch.optim.Adam(loss.parameters(), lr=algo.lr, eps=1e-5)
     schedule = torch.optim.lr_scheduler.LambdaLR(  # linear annealing to zero over the budget
         optimizer, lambda step: 1 - step / trainer.generations if algo.anneal_lr else 1.0
@@ -112,14 +123,12 @@ def train_onpolicy(run: TrainingRun) -> dict:
     generator = torch.Generator().manual_seed(cfg.seed)  # minibatch order
 
     def current() -> dict:
-        return {
-            "actor": TensorDict.from_module(parts.actor).data.clone(),
-            "critic": TensorDict.from_module(parts.value).data.clone(),
-        }
+        actor, value = TensorDict.from_module(parts.actor).data, TensorDict.from_module(parts.value).data
+        return {"actor": actor.clone(), "critic": value.clone()}
 
     def state() -> dict:
-        agent = {"loss": loss.state_dict(), "optimizer": optimizer.state_dict(), "schedule": schedule.state_dict()}
-        agent["minibatch_generator"] = generator.get_state()
+        agent = {"loss": loss.state_dict(), "optimizer": optimizer.state_dict(), "schedule": schedule.state_dict(),
+                 "minibatch_generator": generator.get_state()}  # fmt: skip
         return {"current": current(), "agent": agent, "env_generator": env.generator.get_state()}
 
     make_policy = policy_factory(algo)
@@ -142,26 +151,14 @@ def train_onpolicy(run: TrainingRun) -> dict:
         batch["next", "reward"] = learning_reward(batch, algo)
         rollout_s = time.perf_counter() - tic
 
-        # GAE over the episodes, then epochs of clipped-surrogate minibatch steps
+        # GAE over the episodes, then the epochs of minibatch steps
         tic = time.perf_counter()
         with torch.no_grad():
             loss.value_estimator(batch)
         data = batch.reshape(-1).select(*loss.in_keys, "advantage", "value_target", strict=False)
-        logs = []
-        for _ in range(algo.epochs):
-            for index in torch.randperm(data.shape[0], generator=generator).split(algo.minibatch_size):
-                out = loss(data[index])
-                total = out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]
-                optimizer.zero_grad()
-                total.backward()
-                torch.nn.utils.clip_grad_norm_(loss.parameters(), algo.grad_clip)
-                optimizer.step()
-                logs.append(
-                    out.select("loss_objective", "loss_critic", "entropy", "kl_approx", "clip_fraction").detach()
-                )
+        means = ppo_update(loss, optimizer, data, algo, generator)
         schedule.step()
         update_s = time.perf_counter() - tic
-        means = {key: torch.stack([log[key] for log in logs]).mean().item() for key in logs[0].keys()}
         run.check_finite(means, loss.parameters(), generation)
 
         row = {
