@@ -27,6 +27,8 @@ EXPERIMENTS = {
     "trajectory": "trajectory.png",
     "pareto": "pareto.png",
     "ablation": "bars.png",
+    "beat_greedy": "pareto.png",
+    "scenarios": "bars.png",
 }  # smoke/phases runs in test_docs.py::test_reproduce, through the reproduce tutorial
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
@@ -100,11 +102,37 @@ def test_ablation_switches_back_one_deviation_per_row():
         assert config["algo.name"] == "ipdqn-" + row.replace("_", "-")
 
 
-@pytest.mark.parametrize("name", [n for n in EXPERIMENTS if n != "learning"] + ["phases"])
+@pytest.mark.parametrize("name", [n for n in EXPERIMENTS if n not in ("learning", "scenarios")] + ["phases"])
 def test_paper_experiments_run_at_the_default_budget_with_five_seeds(name):
     config = compose(f"+experiment={name}")
     assert config["trainer"]["generations"] == compose()["trainer"]["generations"]
     assert config["hydra"]["sweeper"]["params"]["seed"] == "range(5)"
+
+
+def test_hybrid_ppo_runs_at_its_own_budget_unless_told_otherwise():
+    assert (compose("algo=hppo")["trainer"]["generations"], compose("algo=hppo")["trainer"]["envs"]) == (80, 512)
+    assert compose("algo=hppo_candidates", "trainer=smoke")["trainer"]["generations"] == 3
+    assert compose("+experiment=beat_greedy", "algo=hppo_candidates")["trainer"]["generations"] == 80
+    assert compose("algo=ipdqn")["trainer"]["generations"] == 150
+
+
+SCENARIO_CHANGES = {  # each scenario of the suite: exactly these env fields differ from the default
+    "devices20": {"n_devices": 20},
+    "layout1": {"layout_seed": 1},
+    "two_ris": {"ris_positions": [[100.0, 300.0, 20.0], [300.0, 100.0, 20.0]]},
+    "tight_emax": {"e_max": 1e-6},
+}
+
+
+def test_the_scenario_suite_changes_one_thing_per_scenario():
+    sweep = compose("+experiment=scenarios")["hydra"]["sweeper"]["params"]
+    assert sweep["scenario"].split(",") == ["default", *SCENARIO_CHANGES] and sweep["seed"] == "range(3)"
+    default = compose("+experiment=scenarios")["env"]
+    assert default == compose()["env"]
+    for name, changes in SCENARIO_CHANGES.items():
+        config = compose("+experiment=scenarios", f"scenario={name}")
+        assert config["scenario"]["name"] == name
+        assert {k: v for k, v in config["env"].items() if v != default[k]} == changes, name
 
 
 def test_slurm_launcher_is_one_override_away():

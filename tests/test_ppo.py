@@ -1,5 +1,6 @@
 """Hybrid PPO (``algo=hppo``): the masked log-probabilities, the ratio before the first step, any
-hybrid env, exact resume, and learning on a reduced scenario."""
+hybrid env, exact resume and validation selection (with the off-policy loop's), and learning on a
+reduced scenario."""
 
 from __future__ import annotations
 
@@ -93,19 +94,19 @@ def metrics_values(run_dir):
     return [{k: v for k, v in row.items() if not k.endswith("_s")} for row in rows]
 
 
-@pytest.mark.parametrize("action", ["hybrid", "candidates"])
-def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypatch, action):
+RESUMED_RUNS = {
+    "hppo": ["algo=hppo", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
+    "hppo_candidates": ["algo=hppo_candidates", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
+    "ipdqn": ["algo=ipdqn"],
+}
+
+
+@pytest.mark.parametrize("algo", RESUMED_RUNS)
+def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypatch, algo):
     """The checkpoint of generation 2 (copied aside during an uninterrupted 4-generation run),
-    resumed, reproduces that run's metrics and summary value for value."""
-    overrides = [
-        "algo=hppo",
-        f"algo.action={action}",
-        "trainer.envs=8",
-        "algo.minibatch_size=64",
-        "algo.epochs=2",
-        "trainer.generations=4",
-        "trainer.eval_every=1",
-    ]
+    resumed, reproduces that run's metrics and summary value for value (every loop, through
+    the harness); the returned policy is the one of the best validation return."""
+    overrides = [*RESUMED_RUNS[algo], "trainer.generations=4", "trainer.eval_every=1"]
     save = checkpoint.save_atomic
 
     def save_and_copy(state, file):
@@ -119,6 +120,10 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypa
     resumed = ris_train.train(config(*overrides, f"resume={tmp_path / 'at2'}"), tmp_path / "at2")
     assert metrics_values(tmp_path / "at2") == metrics_values(tmp_path / "run")
     assert resumed == summary
+    rows = metrics_values(tmp_path / "run")
+    best = max(rows, key=lambda row: float(row["val_return"]))
+    assert summary["selected_generation"] == int(best["generation"])
+    assert summary["return"] == pytest.approx(float(best["eval_return"]))  # the selected policy, re-evaluated
 
 
 def test_hppo_learns_a_reduced_scenario_far_beyond_random(tmp_path):
