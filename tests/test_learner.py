@@ -95,6 +95,27 @@ def test_grad_clip_bounds_each_optimizers_gradient_norm():
         make_learner(grad_clip=0.0)
 
 
+def test_the_step_moves_each_parameter_by_lr_times_its_clipped_gradient():
+    """With plain SGD, an update changes each critic parameter by -lr x the gradient after
+    clipping (clipping comes before the step; after it, the step would use the raw gradient)."""
+    reference = make_learner(prioritized=False)
+    lr, clip = 10.0, 1e-3
+    critic = [p for p in reference.loss.critic_network_params.values(True, True) if p.requires_grad]
+    learner = Learner(reference.loss, [torch.optim.SGD(critic, lr=lr)], reference.buffer, tau=0.1, grad_clip=clip)
+    transitions = random_transitions(*SPECS, 64)
+    transitions["next", "reward"] = transitions["next", "reward"] * 1e3  # gradients far above the clip
+    learner.store(transitions)
+    batch = learner.buffer.sample()
+    losses = learner.loss(batch.clone())
+    grads = torch.autograd.grad(losses["loss_value"], critic)
+    norm = torch.linalg.vector_norm(torch.stack([g.norm() for g in grads]))
+    assert norm > 100 * clip
+    before = [p.detach().clone() for p in critic]
+    learner.update(batch)
+    for old, new, grad in zip(before, critic, grads):
+        torch.testing.assert_close(new.detach() - old, -lr * grad * clip / norm, rtol=1e-3, atol=1e-7)
+
+
 def test_learn_updates_priorities_and_anneals_beta_to_one():
     learner = make_learner(beta_steps=10)
     learner.store(random_transitions(*SPECS, 64))

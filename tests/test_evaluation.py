@@ -1,0 +1,39 @@
+"""The evaluation protocol's summary, on a rollout built by hand."""
+
+import math
+
+import pytest
+import torch
+from tensordict import TensorDict
+
+from ris_torchrl.evaluation import episode_summary
+
+
+def test_episode_summary_of_a_hand_built_rollout():
+    """Two episodes of three slots: every figure is the per-episode mean (or sum, for the totals,
+    the clipped moves and the return), then its mean, std and standard error over the episodes."""
+    aoi = torch.tensor([[1.0, 2.0, 3.0], [2.0, 2.0, 5.0]])
+    energy = torch.tensor([[100.0, 200.0, 300.0], [150.0, 150.0, 150.0]])
+    uploaded = torch.tensor([[True, False, True], [False, False, False]])
+    clipped = torch.tensor([[False, True, True], [False, False, True]])
+    reward = torch.tensor([[-1.0, -2.0, -3.0], [-4.0, -5.0, -6.0]])
+    rollout = TensorDict(
+        {"next": {"aoi_mean": aoi, "uav_energy": energy, "uploaded": uploaded, "clipped": clipped,
+                  "reward": reward[..., None]}},
+        batch_size=[2, 3],
+    )  # fmt: skip
+    summary = episode_summary(rollout)
+    expected = {
+        "aoi": (2.0, 3.0),
+        "energy_per_slot": (200.0, 150.0),
+        "energy_total": (600.0, 450.0),
+        "upload_rate": (2 / 3, 0.0),
+        "clipped": (2.0, 1.0),
+        "return": (-6.0, -15.0),
+    }
+    assert summary["episodes"] == 2
+    for name, (first, second) in expected.items():
+        std = abs(first - second) / math.sqrt(2)
+        assert summary[name] == pytest.approx((first + second) / 2), name
+        assert summary[f"{name}_std"] == pytest.approx(std), name
+        assert summary[f"{name}_sem"] == pytest.approx(std / math.sqrt(2)), name
