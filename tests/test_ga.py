@@ -79,12 +79,15 @@ def test_next_generation_keeps_the_elites_bit_for_bit(psi):
 
 
 def test_next_generation_children_cross_an_elite_with_a_tournament_winner():
-    """With mutation off, child i takes each row from elite i or from one other individual."""
+    """With mutation off, child i takes each row from elite i or from tournament winner i (the
+    winners replayed from the same generator, whose first draws are the tournaments)."""
     psi = 8
     pop = population(psi, rows=(64, 16, 32))
     fitness = distinct_fitness(psi, seed=3)
     order = sorted(range(psi), key=lambda i: -fitness[i].item())
+    winners = tournament(fitness, psi // 2, gen(2)).tolist()
     new = next_generation(pop, fitness, gen(2), mutation_rate=0.0)
+    crossed = 0
     for child_index in range(psi // 2):
         child, elite = new[psi - psi // 2 + child_index], pop[order[child_index]]
         partners = set()
@@ -96,7 +99,10 @@ def test_next_generation_children_cross_an_elite_with_a_tournament_winner():
                 owners = [i for i in range(psi) if torch.equal(row, pop[i][key][r])]
                 assert len(owners) == 1, (key, r)
                 partners |= set(owners)
-        assert len(partners) <= 1  # the rows not from the elite come from a single winner
+        expected = set() if winners[child_index] == order[child_index] else {winners[child_index]}
+        assert partners == expected, (child_index, partners, winners)
+        crossed += bool(partners)
+    assert crossed >= 2  # the children do take rows from their winners
 
 
 def test_next_generation_is_deterministic_given_the_generator():
