@@ -3,6 +3,7 @@ channels of Eqs. (1), (2), (4) built here with the env's draws, the discrete pha
 
 import itertools
 
+import pytest
 import torch
 
 from ris_torchrl import RISUAVEnv, SystemConfig
@@ -40,15 +41,19 @@ def independent_best_gain(env: RISUAVEnv, position: torch.Tensor, scheduled: tor
     return gains.max(-1).values
 
 
-def env_and_state(phase: str):
-    config = SystemConfig(m_r=2, m_c=3, bits=1, phase=phase)
+def env_and_state(phase: str, resample_layout: bool = False):
+    config = SystemConfig(m_r=2, m_c=3, bits=1, phase=phase, resample_layout=resample_layout)
     env = RISUAVEnv(config, batch_size=(BATCH,), seed=0)
+    env.reset()  # with resample_layout, a layout of its own in every env
     position = torch.tensor([[200.0, 200.0], [180.0, 230.0], [100.0, 50.0], [250.0, 150.0], [0.0, 0.0], [210.0, 190.0]])
     return env, position, torch.tensor([0, 3, 5, 7, 9, 2])
 
 
-def test_the_optimal_controller_reaches_the_brute_force_gain_of_the_scheduled_device():
-    env, position, scheduled = env_and_state("optimal")
+@pytest.mark.parametrize("resample_layout", [False, True], ids=["fixed layout", "resampled layouts"])
+def test_the_optimal_controller_reaches_the_brute_force_gain_of_the_scheduled_device(resample_layout):
+    env, position, scheduled = env_and_state("optimal", resample_layout)
+    if resample_layout:
+        assert not torch.equal(env.device_positions[0], env.device_positions[1])
     best = independent_best_gain(env, position, scheduled, seed=11)
     assert torch.allclose(scheduled_gain(env, position, scheduled, seed=11), best, rtol=1e-4, atol=0.0)
 
