@@ -10,6 +10,7 @@ from pathlib import Path
 import torch
 from tensordict import TensorDictBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
+from tqdm import tqdm
 
 from .envs import RISUAVEnv, SystemConfig
 from .plotting import plot_trajectory
@@ -44,14 +45,18 @@ def evaluate(
     episodes: int,
     seed: int,
     device: torch.device | str = "cpu",
+    progress: str | None = None,
 ) -> tuple[dict, TensorDictBase, RISUAVEnv]:
     """Roll ``episodes`` episodes (one batch, env seed ``seed``, on ``device``) of
     ``make_policy(env)`` in deterministic exploration mode; returns `episode_summary`, the
-    rollout (episodes, T) and the env."""
+    rollout (episodes, T) and the env. ``progress``: a progress bar over the slots with this
+    title (for slow policies such as the rollout planner)."""
     env = RISUAVEnv(config, batch_size=(episodes,), seed=seed, device=device)
     policy = make_policy(env)
-    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
-        rollout = env.rollout(config.n_slots, policy, break_when_any_done=True)
+    bar = tqdm(total=config.n_slots, desc=progress, disable=progress is None, dynamic_ncols=True)
+    with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC), bar:
+        rollout = env.rollout(config.n_slots, policy, break_when_any_done=True, callback=lambda *_: bar.update(1))
+        bar.update(bar.total - bar.n)  # the rollout calls back after every slot but the last
     return episode_summary(rollout), rollout, env
 
 

@@ -197,9 +197,9 @@ class TrainingRun:
 
     def evaluate_only(self, make_policy: Callable) -> dict:
         """A method that does not learn: evaluate ``make_policy`` (``env -> policy``) and write the run's files."""
-        trainer = self.trainer
+        trainer, title = self.trainer, f"{self.algo.name} (evaluation)" if self.trainer.progress else None
         summary, rollout, env = evaluate(
-            make_policy, self.system, trainer.eval_episodes, trainer.eval_seed, self.cfg.device
+            make_policy, self.system, trainer.eval_episodes, trainer.eval_seed, self.cfg.device, progress=title
         )
         history = [{"generation": 0, **{f"eval_{k}": v for k, v in summary.items()}}]
         return finish(self.dir, self.algo.name, summary, rollout, env, history)
