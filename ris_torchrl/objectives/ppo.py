@@ -21,8 +21,9 @@ class HybridPPOLoss(ClipPPOLoss):
 
     Args:
         layout: the hybrid action's block sizes and bounds.
-        *args, **kwargs: ``ClipPPOLoss``'s (an ``entropy_coeff`` mapping is keyed by
-            ``("action", "discrete_entropy")`` and ``("action", "params_entropy")``).
+
+    The other arguments are ``ClipPPOLoss``'s (an ``entropy_coeff`` mapping is keyed by
+    ``("action", "discrete_entropy")`` and ``("action", "params_entropy")``).
     """
 
     def __init__(self, *args, layout: HybridActionLayout, **kwargs):

@@ -152,6 +152,7 @@ def pareto(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
     """Average AoI against UAV energy per slot, each series a line through its x values (annotated),
     95 % CI bars on both axes; the non-dominated points ringed."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
+    annotated = False
     for name, members in _series(rows, [k for k in keys if k != x]).items():
         members = sorted(members, key=lambda r: r[x])
         energy = [r["energy_per_slot_mean"] for r in members]
@@ -167,12 +168,13 @@ def pareto(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
             label=name,
         )
         if len({(round(e, 6), round(a, 6)) for e, a in zip(energy, aoi)}) > 1:
+            annotated = True
             for r, e, a in zip(members, energy, aoi):
                 ax.annotate(f"{r[x]:g}", (e, a), textcoords="offset points", xytext=(4, 4), fontsize=7)
     points = [(r["energy_per_slot_mean"], r["aoi_mean"]) for r in rows]
     front = [p for p in points if not any(q[0] <= p[0] and q[1] <= p[1] and q != p for q in points)]
     ax.scatter(*zip(*front), s=160, facecolors="none", edgecolors="black", label="non-dominated")
-    ax.set(xlabel=PANELS["energy_per_slot"], ylabel=PANELS["aoi"], title=f"labels: {x}")
+    ax.set(xlabel=PANELS["energy_per_slot"], ylabel=PANELS["aoi"], title=f"labels: {x}" if annotated else None)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return save_figure(fig, out / "pareto.png", pdf=True)
