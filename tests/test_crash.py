@@ -3,6 +3,8 @@ code 2 with one line for bad input and bad files, and one process per run direct
 
 from __future__ import annotations
 
+import csv
+import json
 import os
 import random
 import signal
@@ -85,6 +87,18 @@ def test_sigkill_at_random_moments_then_resume_loses_nothing(tmp_path):
     assert [row["generation"] for row in state["history"]] == list(range(1, GENERATIONS + 1))
     assert (run_dir / "summary.json").is_file()
     assert not list(run_dir.glob(".checkpoint.pt.*.tmp"))  # a killed write's temporary file is cleaned up
+    # value for value the run that was never killed (timings aside)
+    whole = tmp_path / "uninterrupted"
+    command[-1] = f"hydra.run.dir={whole}"
+    assert ris_train(*command, cwd=tmp_path).returncode == 0
+    assert json.loads((run_dir / "summary.json").read_text()) == json.loads((whole / "summary.json").read_text())
+    assert metrics_values(run_dir) == metrics_values(whole)
+
+
+def metrics_values(run_dir: Path) -> list[dict[str, str]]:
+    """metrics.csv without its wall-time columns."""
+    with (run_dir / "metrics.csv").open() as stream:
+        return [{k: v for k, v in row.items() if not k.endswith("_s")} for row in csv.DictReader(stream)]
 
 
 def test_bad_input_through_the_cli_exits_2_with_one_line(tmp_path):
