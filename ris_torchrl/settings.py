@@ -108,7 +108,7 @@ PPO = {
     "train_phase": (lambda v: v is None or v in PHASE_CONTROLLERS, f"null or one of {', '.join(PHASE_CONTROLLERS)}"),
     "hidden_sizes": LEARNER["hidden_sizes"],
     "init_std": (number(0, BIG, low_open=True), f"a number in (0, {BIG:g}]"),
-    "lr": (number(0, BIG, low_open=True), f"a number in (0, {BIG:g}]"),
+    "lr": (number(0, BIG), f"a number in [0, {BIG:g}] (0: the policy stays at its initialisation)"),
     "anneal_lr": (boolean, "true or false"),
     "epochs": (integer(1, 1000), "an integer in [1, 1000]"),
     "minibatch_size": (integer(1), "an integer >= 1"),
