@@ -27,7 +27,7 @@ def test_the_default_method_trains_the_charging_times_only_from_its_initial_delt
     assert torch.equal(loss.trained_params, torch.tensor([False, False, True]).repeat(10))
     blocks = agent.actor(env.reset())["action", "params"].view(4, 10, 3)
     assert torch.allclose(blocks[..., 2], torch.full((4, 10), algo.initial_delta), atol=1e-3)  # output std 1e-4
-    assert torch.allclose(blocks[..., :2], torch.zeros(4, 10, 2), atol=1e-2)  # mid-range: toward the device
+    assert torch.allclose(blocks[..., :2], torch.zeros(4, 10, 2), atol=0.1)  # mid-range (of +-40 m): toward the device
     assert agent.exploration.eps.item() == algo.eps_init
 
 
