@@ -10,7 +10,7 @@ hidden_sizes: [400, 200]
 gamma: 0.9                # the P-DQN reference value; 0.99 learned nothing in 40 generations (docs/agents.md)
 n_steps: 1               # transitions over n slots (TorchRL's MultiStep); 1: the one-step TD target of Eq. (34)
 reward_scale: 0.01         # rewards enter the replay buffer scaled (fitness is not)
-aoi_shaping: true          # potential-based shaping with Phi = -mean AoI / (1 - gamma) (train.learning_reward)
+aoi_shaping: true          # potential-based shaping with Phi = -mean AoI / (1 - gamma) (loops.learning_reward)
 tau: 0.01                # soft target update (Eqs. 36-37)
 alpha: 0.6               # PER prioritisation (Eq. 31)
 beta: 0.4                # PER importance sampling, annealed to 1 (Eq. 33)
