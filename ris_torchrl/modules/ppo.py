@@ -30,6 +30,7 @@ from torch import distributions as D
 from torch import nn
 from torchrl.modules import MLP, ProbabilisticActor, TanhNormal, ValueOperator
 
+from ..envs.ris_uav import PARAMS_PER_DEVICE
 from .layout import HybridActionLayout
 
 DISCRETE, PARAMS = ("action", "discrete"), ("action", "params")
@@ -204,8 +205,9 @@ class PolicyInput(TensorDictModuleBase):
         if self.candidates is not None:
             cfg = self.candidates.config
             discrete, params = self.candidates(tensordict)
-            blocks = params.unflatten(-1, (cfg.n_devices, 3))
-            delta = blocks.gather(-2, discrete[..., None, None].expand(*discrete.shape, 1, 3))[..., 0, 2]
+            blocks = params.unflatten(-1, (cfg.n_devices, PARAMS_PER_DEVICE))
+            index = discrete[..., None, None].expand(*discrete.shape, 1, PARAMS_PER_DEVICE)
+            delta = blocks.gather(-2, index)[..., 0, 2]
             aoi = tensordict["aoi"].gather(-1, discrete) / cfg.n_slots
             greedy = nn.functional.one_hot(discrete[..., 0], cfg.n_devices).to(delta.dtype)
             parts += [delta / cfg.t_d, aoi, greedy]

@@ -36,6 +36,11 @@ def can_upload(cfg, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Te
     return (upload_time <= cfg.t_d) & (energy >= upload_time * cfg.p_d)
 
 
+def charging_time(cfg, upload_time: torch.Tensor, uploads: torch.Tensor) -> torch.Tensor:
+    """Greedy's charging rule: the slot minus the upload time where the device uploads, else the whole slot."""
+    return torch.where(uploads, cfg.t_d - upload_time, torch.full_like(upload_time, cfg.t_d))
+
+
 class _HeuristicPolicy(TensorDictModuleBase):
     """Shared plumbing: write a scheduled device, its move (m) and charging time (s)."""
 
@@ -180,7 +185,7 @@ class GreedyPolicy(_HeuristicPolicy):
             uploads = can_upload.any(-1)
             scheduled = torch.where(uploads, torch.where(can_upload, aoi, unavailable).argmax(-1), target)
         tau = upload_time.gather(-1, scheduled[..., None]).squeeze(-1)
-        delta = torch.where(uploads, cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
+        delta = charging_time(cfg, tau, uploads)
         return self._write(tensordict, scheduled, move, delta)
 
 
@@ -212,7 +217,7 @@ class GreedyCandidates(nn.Module):
         greedy_device, greedy_params = chosen["action", "discrete"], chosen["action", "params"]
         moves = (greedy.waypoints(position, energy) - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)
         tau = greedy._upload_time(position[..., None, :] + moves).diagonal(dim1=-2, dim2=-1)  # (..., N)
-        delta = torch.where(greedy._can_upload(tau, energy), cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
+        delta = charging_time(cfg, tau, greedy._can_upload(tau, energy))
         devices = torch.arange(cfg.n_devices, device=position.device).expand_as(tau)
         per_device = action_params(self.env, devices, position[..., None, :], moves, delta)
         charge_only = greedy_params.unflatten(-1, (cfg.n_devices, PARAMS_PER_DEVICE)).clone()
@@ -245,6 +250,6 @@ class TowardDeviceRule(nn.Module):
         toward = (self.devices - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)  # (..., K, 2)
         tau = upload_time(cfg, self.devices, self.ris, position[..., None, :] + toward, self.margin)
         tau = tau.diagonal(dim1=-2, dim2=-1)  # device k's upload time after flying toward k
-        delta = torch.where(can_upload(cfg, tau, energy), cfg.t_d - tau, torch.full_like(tau, cfg.t_d))
+        delta = charging_time(cfg, tau, can_upload(cfg, tau, energy))
         block_move = toward if cfg.move_frame == "absolute" else torch.zeros_like(toward)
         return torch.cat([block_move, delta[..., None]], -1).flatten(-2)
