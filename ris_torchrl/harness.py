@@ -39,6 +39,7 @@ from .settings import check_settings
 # ``params -> (env -> policy)``: the deterministic policy of a set of trained parameters
 PolicyFactory = Callable[[dict[str, TensorDict]], Callable]
 REPORTED = ("aoi", "energy_per_slot", "upload_rate", "return")
+SUMMARY_NAME = "summary.json"  # written last: a run directory that holds it is finished
 
 
 class TrainingDiverged(RuntimeError):
@@ -221,10 +222,9 @@ def install_interrupt_flag() -> threading.Event:
 
 
 def finish(run_dir: Path, name: str, summary: dict, rollout, env, history: list[dict]) -> dict:
-    """Write summary.json, metrics.csv and the plots of a finished run."""
+    """Write metrics.csv, the plots and, last, summary.json of a finished run."""
     summary = {"algo": name, **summary}
     run_dir.mkdir(parents=True, exist_ok=True)
-    checkpoint.write_text_atomic(run_dir / "summary.json", json.dumps(summary, indent=2))
     write_metrics(run_dir, history)
     save_trajectory(rollout, env, run_dir / "trajectory.png", title=f"{name}: evaluation episode 0")
     evaluated = [row for row in history if "eval_aoi" in row]
@@ -237,6 +237,7 @@ def finish(run_dir: Path, name: str, summary: dict, rollout, env, history: list[
         },
         run_dir / "convergence.png",
     )
+    checkpoint.write_text_atomic(run_dir / SUMMARY_NAME, json.dumps(summary, indent=2))
     return summary
 
 

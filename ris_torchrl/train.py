@@ -19,6 +19,7 @@ import hydra
 import matplotlib
 import torch
 from hydra.core.hydra_config import HydraConfig
+from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict
 
@@ -26,7 +27,7 @@ from . import checkpoint, conf
 from .agents import HEURISTICS
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate
-from .harness import TrainingDiverged, TrainingRun, finish
+from .harness import SUMMARY_NAME, TrainingDiverged, TrainingRun, finish
 from .loops import LOOPS, POLICY_FACTORIES
 from .settings import check_settings
 
@@ -81,17 +82,49 @@ def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
     return merged, run_dir
 
 
-def refuse_finished_run(cfg: DictConfig, run_dir: Path) -> None:
-    """A new run (no ``resume=``) never writes over another run's checkpoint or summary (what is
-    left of a run killed before its first checkpoint may be overwritten: nothing in it resumes)."""
-    if cfg.resume:
-        return
-    found = [name for name in (checkpoint.CHECKPOINT_NAME, "summary.json") if (run_dir / name).exists()]
-    if found:
-        raise checkpoint.RunFileError(
-            f"{run_dir} already holds a run ({', '.join(found)}): resume={run_dir} continues it, "
-            "or choose another hydra.run.dir"
-        )
+def config_differences(cfg: DictConfig, stored: DictConfig) -> list[str]:
+    """The dotted config paths (``resume`` aside) where ``cfg`` and a run's stored config differ."""
+
+    def flat(config: DictConfig) -> dict:
+        container = OmegaConf.to_container(config, resolve=True)
+        return {k: v for k, v in flatten(container).items() if k != "resume"}
+
+    mine, theirs = flat(cfg), flat(stored)
+    return sorted(key for key in mine.keys() | theirs.keys() if mine.get(key) != theirs.get(key))
+
+
+def flatten(tree: dict, prefix: str = "") -> dict:
+    """``{"a": {"b": 1}}`` -> ``{"a.b": 1}`` (lists stay values)."""
+    flat = {}
+    for key, value in tree.items():
+        if isinstance(value, dict):
+            flat.update(flatten(value, f"{prefix}{key}."))
+        else:
+            flat[f"{prefix}{key}"] = value
+    return flat
+
+
+def continue_or_refuse(cfg: DictConfig, run_dir: Path, in_sweep: bool) -> tuple[DictConfig, dict | None]:
+    """A directory that holds a run (its checkpoint or summary; what a run killed before its first
+    checkpoint left is overwritten). A new run never writes over it; in a sweep (``-m``) a run of
+    the same config continues instead, so that the same multirun command with the same
+    ``hydra.sweep.dir`` continues a sweep: returns ``(cfg, summary)`` for a finished run (kept as it
+    is), ``(cfg with resume=run_dir, None)`` for an interrupted one, ``(cfg, None)`` for a new one."""
+    found = [name for name in (checkpoint.CHECKPOINT_NAME, SUMMARY_NAME) if (run_dir / name).exists()]
+    if cfg.resume or not found:
+        return cfg, None
+    hint = f"resume={run_dir} continues it, or choose another hydra.run.dir"
+    if in_sweep:
+        differences = config_differences(cfg, checkpoint.load_config(run_dir))
+        if not differences:
+            if (run_dir / SUMMARY_NAME).exists():
+                return cfg, json.loads((run_dir / SUMMARY_NAME).read_text())
+            cfg = cfg.copy()
+            cfg.resume = str(run_dir)
+            return cfg, None
+        shown = ", ".join(differences[:3]) + (", ..." if len(differences) > 3 else "")
+        hint = f"its config.yaml differs from this job's in {shown}: choose another hydra.sweep.dir"
+    raise checkpoint.RunFileError(f"{run_dir} already holds a run ({', '.join(found)}): {hint}")
 
 
 EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 2, 3, 130
@@ -110,9 +143,13 @@ def main(cfg: DictConfig) -> None:
         cfg, run_dir = resolve_resume(cfg)
         if cfg.threads:
             torch.set_num_threads(cfg.threads)
+        in_sweep = HydraConfig.get().mode == RunMode.MULTIRUN
         with checkpoint.locked(run_dir):
-            refuse_finished_run(cfg, run_dir)
-            summary = train(cfg, run_dir)
+            cfg, summary = continue_or_refuse(cfg, run_dir, in_sweep)
+            if summary is None:
+                summary = train(cfg, run_dir)
+            else:
+                print(f"finished already: {run_dir} (its summary.json is kept)")
     except ValueError as error:  # a bad setting or run file: say which, without a traceback
         print(f"error: {error}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)

@@ -172,9 +172,18 @@ def test_a_busy_or_finished_run_directory_is_refused(finished, tmp_path):
     with locked(tmp_path):  # released: free again
         pass
     with initialize_config_module("ris_torchrl.conf", version_base=None):
-        cfg = compose("config", overrides=[*SMOKE, "algo=ipdqn"])
-    with pytest.raises(RunFileError, match="already holds a run"):
-        ris_train.refuse_finished_run(cfg, finished)
-    ris_train.refuse_finished_run(cfg, tmp_path)  # an empty directory is fine
+        cfg = compose("config", overrides=[*SMOKE, "algo=ipdqn", "trainer.checkpoint_every=1"])
+        other = compose("config", overrides=[*SMOKE, "algo=ipdqn"])
+    with pytest.raises(RunFileError, match="already holds a run .*: resume="):
+        ris_train.continue_or_refuse(cfg, finished, in_sweep=False)
+    assert ris_train.continue_or_refuse(cfg, tmp_path, in_sweep=False) == (cfg, None)  # an empty directory is fine
+    # in a sweep, the same config continues (a finished run is kept) and another is refused
     summary = json.loads((finished / "summary.json").read_text())
+    assert ris_train.continue_or_refuse(cfg, finished, in_sweep=True) == (cfg, summary)
+    with pytest.raises(RunFileError, match="differs from this job's in trainer.checkpoint_every"):
+        ris_train.continue_or_refuse(other, finished, in_sweep=True)
+    (tmp_path / "checkpoint.pt").write_bytes((finished / "checkpoint.pt").read_bytes())
+    (tmp_path / "config.yaml").write_text((finished / "config.yaml").read_text())
+    resumed, kept = ris_train.continue_or_refuse(cfg, tmp_path, in_sweep=True)  # interrupted: resumes
+    assert resumed.resume == str(tmp_path) and kept is None and cfg.resume is None
     assert math.isfinite(summary["aoi"])

@@ -139,3 +139,75 @@ def test_a_second_run_in_the_same_directory_is_refused(tmp_path):
     finally:
         first.kill()
         first.communicate()
+
+
+SWEEP = [
+    "-m",
+    "+experiment=smoke/compare",
+    "launcher=serial",
+    "algo=ipdqn,random",
+    "seed=0,1",
+    "trainer.checkpoint_every=1",
+    "trainer.generations=8",
+]
+BUDGET = "trainer.checkpoint_every=1,trainer.generations=8"  # in the run directories' names
+
+
+def test_a_killed_sweep_continues_with_the_same_command(tmp_path):
+    """SIGKILL to the launcher and its jobs during the sweep's second run; ``ris-report --status``
+    then names the finished, interrupted and missing runs, and the same command finishes the sweep:
+    every run equals the run of an uninterrupted sweep (the finished one kept, not run again)."""
+    from ris_torchrl.checkpoint import locked
+    from ris_torchrl.report.status import status_text
+
+    sweep = tmp_path / "sweep"
+    command = [*RIS_TRAIN, *SWEEP, f"hydra.sweep.dir={sweep}"]
+    runs = [f"algo={algo},seed={seed},{BUDGET}" for algo in ("ipdqn", "random") for seed in (0, 1)]
+    first, second = sweep / runs[0], sweep / runs[1]
+    launcher = subprocess.Popen(
+        command, cwd=tmp_path, env=ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True
+    )
+    deadline = time.monotonic() + TIMEOUT
+    while rows(second) < 3 and launcher.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    os.killpg(launcher.pid, signal.SIGKILL)  # the launcher's process group: it and its jobs
+    launcher.communicate(timeout=TIMEOUT)
+    assert (first / "summary.json").is_file() and not (second / "summary.json").exists()
+    kept = (first / "summary.json").stat().st_mtime_ns
+    status = status_text(sweep)
+    assert "4 runs: 1 finished, 0 running, 1 interrupted, 2 not started" in status, status
+    assert f"interrupted  {runs[1]}  generation {rows(second)}/8" in status, status
+    assert f"not started  {runs[2]}" in status and f"not started  {runs[3]}" in status, status
+    with locked(second):  # a ris-train at work in it
+        assert "1 running, 0 interrupted" in status_text(sweep)
+
+    again = subprocess.run(command, cwd=tmp_path, env=ENV, capture_output=True, text=True, timeout=TIMEOUT)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert f"finished already: {first}" in again.stdout
+    assert (first / "summary.json").stat().st_mtime_ns == kept
+    assert "4 finished" in status_text(sweep) and "all runs finished" in status_text(sweep)
+
+    whole = tmp_path / "uninterrupted"
+    uninterrupted = subprocess.run(
+        [*command[:-1], f"hydra.sweep.dir={whole}"], cwd=tmp_path, env=ENV, capture_output=True, timeout=TIMEOUT
+    )
+    assert uninterrupted.returncode == 0
+    for run in runs:
+        assert json.loads((sweep / run / "summary.json").read_text()) == json.loads(
+            (whole / run / "summary.json").read_text()
+        )
+        assert metrics_values(sweep / run) == metrics_values(whole / run)
+
+
+def test_a_sweep_refuses_a_run_directory_of_another_config(tmp_path):
+    """The same sweep directory with a changed setting that does not name the runs: refused, naming the setting."""
+    sweep = tmp_path / "sweep"
+    base = [*SWEEP[:3], "algo=random", "seed=0", f"hydra.sweep.dir={sweep}"]
+    assert ris_train(*base, cwd=tmp_path).returncode == 0
+    changed = ris_train(
+        *base,
+        "hydra.job.config.override_dirname.exclude_keys=[experiment,launcher,env.z_min]",
+        "env.z_min=1000",
+        cwd=tmp_path,
+    )
+    assert_one_line_error(changed, "already holds a run", "differs from this job's in env.z_min")

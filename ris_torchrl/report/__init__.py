@@ -9,6 +9,8 @@ What to draw comes from the experiment's ``report`` block (``conf/experiment/*.y
 config path on the x axis), ``series`` (config paths that name a curve; default ``algo.name``),
 ``xlabel`` and ``logx``. Partial sweeps are reported as they stand, and the runs still missing
 are listed.
+
+    ris-report --status multirun/scenarios/<time>    # finished, running, interrupted, not started; time left
 """
 
 from __future__ import annotations
@@ -91,7 +93,18 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="ris-report", description=__doc__.splitlines()[0])
     parser.add_argument("sweeps", nargs="+", type=Path, help="sweep directories (each holds multirun.yaml)")
     parser.add_argument("--out", type=Path, default=None, help="output directory (default: <first sweep>/report)")
+    parser.add_argument(
+        "--status", action="store_true", help="list the runs finished, running, interrupted, not started; the time left"
+    )
     args = parser.parse_args(argv)
+    if args.status:
+        from .status import status_text
+
+        try:
+            print("\n\n".join(status_text(sweep) for sweep in args.sweeps))
+        except FileNotFoundError as error:
+            parser.error(str(error))
+        return
     import matplotlib
 
     matplotlib.use("Agg")  # files only, no display

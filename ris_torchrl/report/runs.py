@@ -63,7 +63,7 @@ def common_generations(runs: list[Run]) -> list[int]:
     return sorted(set.intersection(*[set(run.evaluations) for run in runs]))
 
 
-def _parse(overrides: list[str]) -> dict[str, list[str]]:
+def parse_overrides(overrides: list[str]) -> dict[str, list[str]]:
     """key -> values, as Hydra's basic sweeper expands them (a later override of a key wins)."""
     expanded: dict[str, list[str]] = {}
     for override in OverridesParser.create().parse_overrides(overrides):
@@ -87,7 +87,7 @@ def expected_runs(sweep_dir: Path) -> list[dict[str, str]]:
     """Every run the sweep asked for, as key -> value strings (the sweeper's product)."""
     hydra = sweep_config(sweep_dir).hydra
     params = hydra.sweeper.get("params") or {}
-    expanded = _parse([f"{key}={value}" for key, value in params.items()] + list(hydra.overrides.task))
+    expanded = parse_overrides([f"{key}={value}" for key, value in params.items()] + list(hydra.overrides.task))
     keys = list(expanded)
     return [dict(zip(keys, values)) for values in itertools.product(*expanded.values())]
 
@@ -99,8 +99,18 @@ def _read_metrics(file: Path) -> list[dict[str, float]]:
         return [{k: float(v) for k, v in row.items() if v not in ("", None)} for row in csv.DictReader(stream)]
 
 
+def run_overrides(overrides_file: Path) -> dict[str, str]:
+    """key -> value of a run's ``.hydra/overrides.yaml`` (what identifies it in its sweep)."""
+    return {k: v[0] for k, v in parse_overrides(list(OmegaConf.load(overrides_file))).items()}
+
+
+def asks_for(asked: dict[str, str], overrides: dict[str, str]) -> bool:
+    """Whether a run of ``overrides`` is the run ``asked`` of a sweep (every asked value matches)."""
+    return all(overrides.get(k) == v for k, v in asked.items())
+
+
 def _load_run(directory: Path, overrides_file: Path) -> Run:
-    overrides = {k: v[0] for k, v in _parse(list(OmegaConf.load(overrides_file))).items()}
+    overrides = run_overrides(overrides_file)
     summary = json.loads((directory / "summary.json").read_text())
     if not isinstance(summary, dict) or not all(isinstance(summary.get(k), (int, float)) for k in SUMMARY_KEYS):
         raise ValueError(f"summary.json lacks {', '.join(SUMMARY_KEYS)}")
@@ -138,5 +148,5 @@ def collect(
         asked += [run for run in expected_runs(sweep_dir) if run not in asked]
         runs += done
     finished = [run.overrides for run in runs]
-    missing = [run for run in asked if not any(all(other.get(k) == v for k, v in run.items()) for other in finished)]
+    missing = [run for run in asked if not any(asks_for(run, other) for other in finished)]
     return runs, missing, asked, broken
