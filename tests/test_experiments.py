@@ -138,6 +138,11 @@ def test_the_scenario_suite_changes_one_thing_per_scenario():
 def test_slurm_launcher_is_one_override_away():
     config = compose("+experiment=compare", "launcher=slurm")
     assert config["hydra"]["launcher"]["_target_"].endswith("SlurmLauncher")
+    local = compose("+experiment=compare", "launcher=submitit_local")["hydra"]["launcher"]
+    assert (
+        local["_target_"].endswith("LocalLauncher")
+        and local["submitit_folder"] == config["hydra"]["launcher"]["submitit_folder"]
+    )
     assert config["threads"] == 1 and config["trainer"]["generations"] == compose()["trainer"]["generations"]
 
 
@@ -164,6 +169,23 @@ def test_smoke_experiment_end_to_end(name, tmp_path):
     assert (tmp_path / "report" / EXPERIMENTS[name]).with_suffix(".pdf").stat().st_size > 0
 
 
+@pytest.mark.e2e
+def test_the_cluster_path_runs_through_submitit_local(tmp_path):
+    """launcher=submitit_local: Hydra's submitit launcher with the local executor (the task
+    pickled, a job array, logs under .submitit/) as launcher=slurm would submit it; then ris-report."""
+    sweep = tmp_path / "sweep"
+    command = [RIS_TRAIN, "-m", "+experiment=smoke/compare", "launcher=submitit_local", "algo=pdqn,random", "seed=0"]
+    result = subprocess.run(
+        [*command, f"hydra.sweep.dir={sweep}"], capture_output=True, text=True, env=ENV, timeout=600
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    logs = list(sweep.glob(".submitit/*/*_log.out"))
+    assert len(logs) == 2 and all("run directory:" in log.read_text() for log in logs)
+    rows = report([sweep], tmp_path / "report")
+    assert {row["algo.name"] for row in rows} == {"pdqn", "random"}
+    assert "Missing runs" not in (tmp_path / "report" / "results.md").read_text()
+
+
 def test_ipdqn_literal_switches_every_learning_deviation_back():
     config = compose("algo=ipdqn_literal")
     algo, env = config["algo"], config["env"]
@@ -172,3 +194,14 @@ def test_ipdqn_literal_switches_every_learning_deviation_back():
     assert (algo["aoi_shaping"], algo["actor_trains"], algo["actor_blocks"]) == (False, "all", "all")
     default = compose("algo=ipdqn")
     assert (default["env"]["move_frame"], default["algo"]["actor_trains"]) == ("toward", "charge")
+
+
+def test_help_names_the_command_and_every_method_first():
+    """``ris-train --help``: the command, then one line per ``algo=`` of conf/algo, then Hydra's groups."""
+    result = subprocess.run([RIS_TRAIN, "--help"], capture_output=True, text=True, env=ENV, timeout=120)
+    assert result.returncode == 0 and result.stdout.startswith("ris-train: "), result.stdout[:500]
+    methods = result.stdout.split("== Methods (algo=) ==")[1].split("== Configuration groups")[0]
+    listed = [line.split()[0] for line in methods.strip().splitlines()]
+    algos = sorted(path.stem for path in (Path(ris_torchrl.train.__file__).parent / "conf" / "algo").glob("*.yaml"))
+    assert sorted(listed) == algos
+    assert "launcher: local, serial, slurm, submitit_local" in result.stdout

@@ -16,6 +16,40 @@ threads: 1              # torch intra-op threads; 1 per run (benchmarks/threads.
 resume: null             # a run directory (or checkpoint file) to continue
 
 hydra:
+  help:
+    app_name: ris-train
+    template: |
+      ris-train: train or evaluate one method on the RIS-assisted UAV system (WPT, TDMA, AoI);
+      the run directory gets config.yaml, metrics.csv, checkpoint.pt, summary.json and plots.
+
+        ris-train algo=ipdqn                      the paper's AO-IPDQN (about 4 minutes on one core)
+        ris-train algo=hppo_candidates            the best learned method (beats Greedy; 8-12 minutes)
+        ris-train algo=pdqn trainer=smoke         the whole pipeline in seconds
+        ris-train algo=greedy env.z_min=3e4       any SystemConfig field under env.*
+        ris-train resume=<run dir>                continue an interrupted run
+        ris-train -m +experiment=compare          a sweep (the same command continues it)
+
+      == Methods (algo=) ==
+        ipdqn            AO-IPDQN, the paper's method: P-DQN + prioritised replay + a GA population of actors
+        gapdqn           AO-GAPDQN: AO-IPDQN without prioritised replay
+        pdqn             AO-PDQN: P-DQN alone, uniform replay
+        pddpg            AO-PDDPG: parameterised DDPG, uniform replay
+        mpdqn            AO-IPDQN with the multi-pass critic of MP-DQN (beyond the paper)
+        dqn              DQN over the scheduled device, rule-based move and charge (beyond the paper)
+        ipdqn_no_eh      AO-IPDQN with energy harvesting off (the E_max figure's ablation)
+        ipdqn_literal    AO-IPDQN with every learning deviation switched back to the paper's choice
+        hppo             hybrid PPO on the env's action: categorical device, bounded Gaussian parameters
+        hppo_candidates  PPO choosing among Greedy's candidate actions, started at Greedy (best learner)
+        random           the paper's Random: uniform device, move and charging time, random phases
+        fixed            the paper's Fixed: a diagonal flight, round-robin schedule, fixed phases
+        greedy           Greedy: fly to where the oldest ready device can upload (beyond the paper)
+        rollout          rollout planner over Greedy's candidates; simulates at decision time (not a learner)
+
+      == Configuration groups (group=option) ==
+      $APP_CONFIG_GROUPS
+
+      ris-train --cfg job [overrides] prints the composed config; docs/getting-started.md lists
+      every setting, docs/tutorials/reproduce.md the experiments. Powered by Hydra (--hydra-help).
   run:
     dir: runs/${algo.name}/${now:%Y-%m-%d_%H-%M-%S}
   sweep:
