@@ -18,6 +18,18 @@ from .policies import FixedPolicy, GreedyPolicy, RandomPolicy, RolloutPolicy, To
 HEURISTICS = {"random": RandomPolicy, "fixed": FixedPolicy, "greedy": GreedyPolicy, "rollout": RolloutPolicy}
 
 
+def heuristic_policy(algo: DictConfig, seed: int):
+    """``env -> policy`` of a non-learning method, with its options from ``algo``."""
+    options = {}
+    if algo.name == "random":
+        options = {"seed": seed}
+    elif algo.name == "greedy":
+        options = {"ris_waypoint": algo.ris_waypoint, "schedule": algo.schedule}
+    elif algo.name == "rollout":
+        options = {"horizon": algo.horizon, "samples": algo.samples, "score": algo.score, "seed": seed}
+    return lambda env: HEURISTICS[algo.name](env, **options)
+
+
 @dataclass
 class Agent:
     """One learning method's parts: the networks, the greedy policy, exploration and the learner."""

@@ -30,7 +30,8 @@ from torchrl.checkpoint import GlobalRNGState
 from torchrl.record.loggers import get_logger
 from tqdm import tqdm
 
-from . import checkpoint
+from . import checkpoint, conf
+from .agents import heuristic_policy
 from .envs import SystemConfig
 from .evaluation import evaluate, save_trajectory
 from .plotting import plot_curves
@@ -40,6 +41,8 @@ from .settings import check_settings
 PolicyFactory = Callable[[dict[str, TensorDict]], Callable]
 REPORTED = ("aoi", "energy_per_slot", "upload_rate", "return")
 SUMMARY_NAME = "summary.json"  # written last: a run directory that holds it is finished
+REFERENCES_NAME = "references.json"  # the levels of trainer.references on the run's scenario
+LEVEL_NAMES = {"greedy": "Greedy", "random": "Random", "fixed": "Fixed"}
 
 
 class TrainingDiverged(RuntimeError):
@@ -194,7 +197,8 @@ class TrainingRun:
         self.save(self.trainer.generations, state)
         summary, rollout, env = self.evaluate(make_policy(self.returned(state["current"])), self.trainer.eval_seed)
         summary["selected_generation"] = self.selected["generation"]
-        return finish(self.dir, self.algo.name, summary, rollout, env, self.history)
+        levels = reference_levels(self.cfg)
+        return finish(self.dir, self.algo.name, summary, rollout, env, self.history, levels)
 
     def evaluate_only(self, make_policy: Callable) -> dict:
         """A method that does not learn: evaluate ``make_policy`` (``env -> policy``) and write the run's files."""
@@ -221,21 +225,43 @@ def install_interrupt_flag() -> threading.Event:
     return flag
 
 
-def finish(run_dir: Path, name: str, summary: dict, rollout, env, history: list[dict]) -> dict:
-    """Write metrics.csv, the plots and, last, summary.json of a finished run."""
+def reference_levels(cfg: DictConfig) -> dict[str, dict[str, float]]:
+    """What ``ris-train algo=<name>`` reports on the run's scenario and evaluation episodes, for
+    each name of ``trainer.references`` (Greedy and Random by default; about a second each on the
+    default scenario): the heuristic as ``conf/algo/<name>.yaml`` defines it, its env settings
+    (Random's random phases, Greedy's AO-RIS) on top of the run's env."""
+    levels = {}
+    for name in cfg.trainer.references:
+        preset = OmegaConf.load(Path(conf.__file__).parent / "algo" / f"{name}.yaml")
+        system = SystemConfig.from_config(OmegaConf.merge(cfg.env, preset.get("env", {})))
+        episodes, seed = cfg.trainer.eval_episodes, cfg.trainer.eval_seed
+        summary, _, _ = evaluate(heuristic_policy(preset.algo, cfg.seed), system, episodes, seed, cfg.device)
+        levels[name] = {key: summary[key] for key in REPORTED}
+    return levels
+
+
+def finish(
+    run_dir: Path, name: str, summary: dict, rollout, env, history: list[dict], levels: dict | None = None
+) -> dict:
+    """Write metrics.csv, the plots (with the reference ``levels`` dashed, written to
+    references.json) and, last, summary.json of a finished run."""
     summary = {"algo": name, **summary}
     run_dir.mkdir(parents=True, exist_ok=True)
     write_metrics(run_dir, history)
     save_trajectory(rollout, env, run_dir / "trajectory.png", title=f"{name}: evaluation episode 0")
+    if levels:
+        checkpoint.write_text_atomic(run_dir / REFERENCES_NAME, json.dumps(levels, indent=2))
     evaluated = [row for row in history if "eval_aoi" in row]
+    panels = {
+        "return": "evaluation return",
+        "aoi": "evaluation average AoI",
+        "energy_per_slot": "evaluation UAV energy per slot (J)",
+    }
     plot_curves(
         [row["generation"] for row in evaluated],
-        {
-            "evaluation return": [row["eval_return"] for row in evaluated],
-            "evaluation average AoI": [row["eval_aoi"] for row in evaluated],
-            "evaluation UAV energy per slot (J)": [row["eval_energy_per_slot"] for row in evaluated],
-        },
+        {label: [row[f"eval_{key}"] for row in evaluated] for key, label in panels.items()},
         run_dir / "convergence.png",
+        levels={LEVEL_NAMES[ref]: [values[key] for key in panels] for ref, values in (levels or {}).items()},
     )
     checkpoint.write_text_atomic(run_dir / SUMMARY_NAME, json.dumps(summary, indent=2))
     return summary

@@ -52,13 +52,20 @@ def plot_trajectories(
     return save_figure(fig, file, pdf)
 
 
-def plot_curves(x, curves: dict[str, list[float]], file: str | Path, xlabel: str = "generation") -> Path:
-    """Save one panel per named curve against ``x``."""
+def plot_curves(
+    x, curves: dict[str, list[float]], file: str | Path, xlabel: str = "generation", levels: dict | None = None
+) -> Path:
+    """Save one panel per named curve against ``x``; ``levels`` (name -> one value per panel, e.g.
+    Greedy's return, AoI and energy) are drawn as dashed horizontal lines."""
     fig, axes = plt.subplots(1, len(curves), figsize=(4.2 * len(curves), 3.4), squeeze=False)
-    for ax, (name, values) in zip(axes[0], curves.items()):
-        ax.plot(x, values, "-", lw=1.4)
+    for panel, (ax, (name, values)) in enumerate(zip(axes[0], curves.items())):
+        ax.plot(x, values, "-", lw=1.4, label="this run")
+        for index, (level, per_panel) in enumerate((levels or {}).items()):
+            ax.axhline(per_panel[panel], ls="--", lw=1.1, color=f"C{index + 1}", label=level)
         ax.set(xlabel=xlabel, ylabel=name)
         ax.grid(alpha=0.3)
+    if levels:
+        axes[0][0].legend(fontsize=8)
     return save_figure(fig, file)
 
 

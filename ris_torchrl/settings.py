@@ -41,6 +41,7 @@ def one_of(*options: str) -> Callable[[Any], bool]:
 
 
 BIG = 1e30
+REFERENCE_METHODS = ("greedy", "random", "fixed")  # heuristics quick enough to evaluate at every run's end
 SEED = (integer(0, 2**63 - 1), "an integer in [0, 2^63 - 1]")
 TRAINER = {
     "generations": (integer(1), "an integer >= 1"),
@@ -57,6 +58,10 @@ TRAINER = {
     "validation_seed": SEED,
     "checkpoint_every": (integer(1), "an integer >= 1"),
     "progress": (boolean, "true or false"),
+    "references": (
+        lambda v: isinstance(v, list) and all(name in REFERENCE_METHODS for name in v),
+        f"a list of {', '.join(REFERENCE_METHODS)}",
+    ),
 }
 LEARNER = {
     "population": (lambda v: v == 0 or integer(2, 4096)(v), "0 (no GA) or an integer in [2, 4096]"),

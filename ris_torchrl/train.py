@@ -24,26 +24,14 @@ from omegaconf import DictConfig, OmegaConf
 from tensordict import TensorDict
 
 from . import checkpoint, conf
-from .agents import HEURISTICS
+from .agents import heuristic_policy
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate
-from .harness import SUMMARY_NAME, TrainingDiverged, TrainingRun, finish
+from .harness import LEVEL_NAMES, REFERENCES_NAME, SUMMARY_NAME, TrainingDiverged, TrainingRun, finish
 from .loops import LOOPS, POLICY_FACTORIES
 from .settings import check_settings
 
 conf.register_configs()
-
-
-def heuristic_policy(algo: DictConfig, seed: int):
-    """``env -> policy`` of a non-learning method, with its options from ``algo``."""
-    options = {}
-    if algo.name == "random":
-        options = {"seed": seed}
-    elif algo.name == "greedy":
-        options = {"ris_waypoint": algo.ris_waypoint, "schedule": algo.schedule}
-    elif algo.name == "rollout":
-        options = {"horizon": algo.horizon, "samples": algo.samples, "score": algo.score, "seed": seed}
-    return lambda env: HEURISTICS[algo.name](env, **options)
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> dict:
@@ -159,7 +147,18 @@ def main(cfg: DictConfig) -> None:
     except KeyboardInterrupt:
         sys.exit(EXIT_INTERRUPTED)
     print(json.dumps({k: summary[k] for k in ("algo", "aoi", "energy_per_slot", "upload_rate", "return")}, indent=2))
+    print(standing(summary, run_dir))
     print(f"run directory: {run_dir}")
+
+
+def standing(summary: dict, run_dir: Path) -> str:
+    """The run's evaluation beside the reference levels of its scenario (references.json), one line each."""
+    file = run_dir / REFERENCES_NAME
+    levels = json.loads(file.read_text()) if file.is_file() else {}
+    lines = [f"{'':<10} {'AoI':>8} {'energy per slot (J)':>20} {'return':>10}"]
+    for name, values in {"this run": summary, **{LEVEL_NAMES[k]: v for k, v in levels.items()}}.items():
+        lines.append(f"{name:<10} {values['aoi']:>8.2f} {values['energy_per_slot']:>20.1f} {values['return']:>10.1f}")
+    return "\n".join(lines)
 
 
 def cli() -> None:
@@ -195,7 +194,9 @@ def eval_main(argv: list[str] | None = None) -> None:
     params = {name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")}
     episodes = args.episodes or trainer.eval_episodes
     summary, rollout, eval_env = evaluate(make_policy(params), system, episodes, trainer.eval_seed)
-    summary = finish(run_dir / "eval", algo.name, summary, rollout, eval_env, state["history"])
+    references = run_dir / REFERENCES_NAME
+    levels = json.loads(references.read_text()) if references.is_file() else None
+    summary = finish(run_dir / "eval", algo.name, summary, rollout, eval_env, state["history"], levels)
     print(json.dumps(summary, indent=2))
 
 

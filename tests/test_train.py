@@ -51,3 +51,42 @@ def test_resume_with_a_larger_budget_continues(tmp_path):
     after = stored_observations(state)
     assert after.shape[0] == before.shape[0] * 3 // 2
     assert torch.equal(after[: before.shape[0]], before)
+
+
+def test_a_run_shows_greedy_and_random_on_its_plot_and_printout(tmp_path, monkeypatch):
+    """A learner's run: the levels of references.json are what ``ris-train algo=greedy`` and
+    ``algo=random`` report on the same scenario and evaluation episodes; convergence.png draws
+    them dashed on each panel, and the printout names them beside the run's own figures."""
+    import ris_torchrl.plotting as plotting
+
+    drawn = {}
+    save = plotting.save_figure
+
+    def capture(fig, file, pdf=False):
+        if file == tmp_path / "pdqn" / "convergence.png":
+            drawn.update(
+                {
+                    ax.get_ylabel(): [line.get_ydata()[0] for line in ax.lines if line.get_linestyle() == "--"]
+                    for ax in fig.axes
+                }
+            )
+        return save(fig, file, pdf)
+
+    monkeypatch.setattr(plotting, "save_figure", capture)
+    scenario = ["env.z_min=2e4"]  # another scenario than the default
+    # trained with the RIS off; the references keep their own phase controllers (Greedy's AO-RIS)
+    summary = ris_train.train(config("algo=pdqn", "env.phase=off", *scenario), tmp_path / "pdqn")
+    levels = json.loads((tmp_path / "pdqn" / "references.json").read_text())
+    assert list(levels) == ["greedy", "random"]
+    for name in levels:
+        alone = ris_train.train(config(f"algo={name}", *scenario), tmp_path / name)
+        assert levels[name] == pytest.approx({k: alone[k] for k in ("aoi", "energy_per_slot", "upload_rate", "return")})
+    assert drawn["evaluation average AoI"] == pytest.approx([levels["greedy"]["aoi"], levels["random"]["aoi"]])
+    assert drawn["evaluation return"] == pytest.approx([levels["greedy"]["return"], levels["random"]["return"]])
+    printed = ris_train.standing(summary, tmp_path / "pdqn").splitlines()
+    assert [line.split()[0] for line in printed[1:]] == ["this", "Greedy", "Random"]
+    assert f"{levels['greedy']['return']:.1f}" in printed[2] and f"{summary['aoi']:.2f}" in printed[1]
+    assert (
+        ris_train.train(config("algo=pdqn", "trainer.references=[]"), tmp_path / "none")
+        and not (tmp_path / "none" / "references.json").exists()
+    )

@@ -129,7 +129,10 @@ def status_text(sweep_dir: Path) -> str:
     """The ``ris-report --status`` printout: counts, one line per unfinished run, the time left."""
     statuses = sweep_status(sweep_dir)
     counts = {state: sum(s.state == state for s in statuses) for state in (FINISHED, RUNNING, INTERRUPTED, NOT_STARTED)}
-    lines = [f"{sweep_dir}: {len(statuses)} runs: " + ", ".join(f"{n} {state}" for state, n in counts.items())]
+    lines = [
+        f"{sweep_dir}: {len(statuses)} run{'' if len(statuses) == 1 else 's'}: "
+        + ", ".join(f"{n} {state}" for state, n in counts.items())
+    ]
     for status in statuses:
         if status.state in (RUNNING, INTERRUPTED):
             lines.append(f"  {status.state:<12} {status.name}  generation {status.generation}/{status.generations}")

@@ -14,3 +14,4 @@ eval_seed: 12345          # evaluation episodes (the reported figures)
 validation_seed: 54321    # validation episodes: the run returns the actor best on these
 checkpoint_every: 10
 progress: true
+references: [greedy, random]  # drawn on convergence.png and printed beside the run's result (ris-train algo=<name> on this scenario); [] for none
