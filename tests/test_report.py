@@ -137,3 +137,23 @@ def test_report_imports_neither_torch_nor_matplotlib():
     code = "import sys, ris_torchrl.report; print('torch' in sys.modules, 'matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_figures_speak_in_words(tmp_path, monkeypatch):
+    """Axes name quantities, not config paths; methods carry their names of the results tables."""
+    import ris_torchrl.report.figures as figures
+
+    drawn = {}
+    monkeypatch.setattr(figures, "save_figure", lambda fig, file, pdf=False: drawn.setdefault(file.name, fig))
+    rows = [{"algo.name": "ipdqn", "env.omega": omega, "n": 1} for omega in (5.0, 50.0)]
+    for row, value in zip(rows, (20.0, 15.0)):
+        row.update({f"{m}_{s}": value for m in ("aoi", "energy_per_slot") for s in ("mean", "ci95")})
+    figures.bars([{**rows[0], "algo.name": "greedy"}, rows[0]], ["algo.name"], "algo.name", tmp_path)
+    ax = drawn["bars.png"].axes[0]
+    assert ax.get_xlabel() == "method" and [t.get_text() for t in ax.get_xticklabels()] == ["Greedy", "AO-IPDQN"]
+    figures.pareto(rows, ["algo.name", "env.omega"], "env.omega", tmp_path)
+    ax = drawn["pareto.png"].axes[0]
+    assert ax.get_title() == "point labels: energy weight omega (J)" and ax.get_xlabel() == "UAV energy per slot (J)"
+    assert "AO-IPDQN" in ax.get_legend_handles_labels()[1]
+    figures.sweep(rows, ["algo.name", "env.omega"], "env.omega", tmp_path, xlabel="omega")
+    assert drawn["sweep.png"].axes[0].get_xlabel() == "omega"  # the experiment's own xlabel first

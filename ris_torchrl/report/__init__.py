@@ -68,11 +68,11 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
     if rows:
         for figure in settings.get("figures", ["bars"]):
             if figure == "bars":
-                figures.bars(rows, keys, x or keys[0], out)
+                figures.bars(rows, keys, x or keys[0], out, settings.get("xlabel"))
             elif figure == "sweep":
                 figures.sweep(rows, keys, x, out, settings.get("xlabel"), settings.get("logx", False))
             elif figure == "pareto":
-                figures.pareto(rows, keys, x, out)
+                figures.pareto(rows, keys, x, out, settings.get("xlabel"))
             elif figure == "trajectory":
                 figures.trajectory(groups, keys, out)
                 distances = trajectory_table(groups, keys, list(runs[0].config.env.ris_positions))

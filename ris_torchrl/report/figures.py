@@ -20,6 +20,44 @@ CURVES = {
     "eval_aoi": "evaluation average AoI (slots)",
     "eval_energy_per_slot": "evaluation UAV energy per slot (J)",
 }
+# the figures speak in words: a config path as its quantity, a method by its name in the tables
+AXIS_WORDS = {
+    "algo.name": "method",
+    "scenario.name": "scenario",
+    "ablation.name": "deviation switched back",
+    "env.omega": "energy weight omega (J)",
+    "env.z_min": "data per upload Z_min (bit)",
+    "env.e_max": "device energy buffer E_max (J)",
+    "env.phase": "RIS phase controller",
+    "algo.actor_lr": "actor learning rate",
+    "algo.critic_lr": "critic learning rate",
+}
+METHOD_NAMES = {
+    "ipdqn": "AO-IPDQN",
+    "gapdqn": "AO-GAPDQN",
+    "pdqn": "AO-PDQN",
+    "pddpg": "AO-PDDPG",
+    "mpdqn": "AO-IPDQN, MP-DQN critic",
+    "dqn": "DQN",
+    "ipdqn_no_eh": "AO-IPDQN without EH",
+    "ipdqn_literal": "AO-IPDQN, paper-literal",
+    "hppo": "hybrid PPO",
+    "hppo_candidates": "PPO over Greedy's candidates",
+    "random": "Random",
+    "fixed": "Fixed",
+    "greedy": "Greedy",
+    "rollout": "rollout planner",
+}
+
+
+def axis_label(key: str, given: str | None = None) -> str:
+    """The words for config path ``key`` on an axis (``given``, the experiment's ``xlabel``, first)."""
+    return given or AXIS_WORDS.get(key, key)
+
+
+def _word(key: str, value) -> str:
+    """A config value as a figure shows it: a method by its name, anything else formatted."""
+    return METHOD_NAMES.get(value, value) if key == "algo.name" else format_value(value)
 
 
 def _label(keys: list[str], values: tuple, among: list[tuple] | None = None) -> str:
@@ -27,10 +65,10 @@ def _label(keys: list[str], values: tuple, among: list[tuple] | None = None) -> 
     pairs = list(zip(keys, values))
     if among is not None:
         pairs = [pair for i, pair in enumerate(pairs) if len({g[i] for g in among}) > 1] or pairs[:1]
-    text = [(key, format_value(v)) for key, v in pairs]
+    text = [(key, _word(key, v)) for key, v in pairs]
     if len(text) == 1:
         return text[0][1]
-    return ", ".join(f"{key.split('.')[-1]}={value}" for key, value in text)
+    return ", ".join(f"{AXIS_WORDS.get(key, key.split('.')[-1])} {value}" for key, value in text)
 
 
 def _series(rows: list[dict], series_keys: list[str]) -> dict[str, list[dict]]:
@@ -58,7 +96,7 @@ def _ci(values) -> np.ndarray:
     return np.nan_to_num(np.asarray(values, dtype=float))  # no bar where a CI is undefined (one seed)
 
 
-def bars(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
+def bars(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | None = None) -> Path:
     """Grouped bars of AoI and energy per x category (one bar per series), 95 % CI error bars."""
     series_keys = [k for k in keys if k != x]
     series = _series(rows, series_keys) if series_keys else {"": rows}
@@ -80,7 +118,7 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
                 color=None if len(series) > 1 else "tab:blue",
             )
         ax.set_xticks(range(len(categories)), categories, rotation=30, ha="right")
-        ax.set(ylabel=label, xlabel=x)
+        ax.set(ylabel=label, xlabel=axis_label(x, xlabel))
         ax.grid(axis="y", alpha=0.3)
         if len(series) > 1:
             ax.legend(fontsize=8)
@@ -99,7 +137,7 @@ def sweep(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | No
             ci = _ci([r[f"{metric}_ci95"] for r in members])
             ax.plot(xs, mean, "o-", ms=4, label=name)
             ax.fill_between(xs, mean - ci, mean + ci, alpha=0.2)
-        ax.set(xlabel=xlabel or x, ylabel=label, xscale="log" if logx else "linear")
+        ax.set(xlabel=axis_label(x, xlabel), ylabel=label, xscale="log" if logx else "linear")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
     return save_figure(fig, out / "sweep.png", pdf=True)
@@ -148,7 +186,7 @@ def trajectory(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> Pa
     )
 
 
-def pareto(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
+def pareto(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | None = None) -> Path:
     """Average AoI against UAV energy per slot, each series a line through its x values (annotated),
     95 % CI bars on both axes; the non-dominated points ringed."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -174,7 +212,11 @@ def pareto(rows: list[dict], keys: list[str], x: str, out: Path) -> Path:
     points = [(r["energy_per_slot_mean"], r["aoi_mean"]) for r in rows]
     front = [p for p in points if not any(q[0] <= p[0] and q[1] <= p[1] and q != p for q in points)]
     ax.scatter(*zip(*front), s=160, facecolors="none", edgecolors="black", label="non-dominated")
-    ax.set(xlabel=PANELS["energy_per_slot"], ylabel=PANELS["aoi"], title=f"labels: {x}" if annotated else None)
+    ax.set(
+        xlabel=PANELS["energy_per_slot"],
+        ylabel=PANELS["aoi"],
+        title=f"point labels: {axis_label(x, xlabel)}" if annotated else None,
+    )
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return save_figure(fig, out / "pareto.png", pdf=True)
