@@ -7,8 +7,8 @@ results table (CSV and Markdown) and the experiment's figures (PNG and PDF).
 What to draw comes from the experiment's ``report`` block (``conf/experiment/*.yaml``): ``figures``
 (bars, sweep, convergence with its table ``convergence.md``, trajectory, pareto), ``x`` (the
 config path on the x axis), ``series`` (config paths that name a curve; default ``algo.name``),
-``xlabel`` and ``logx``. Partial sweeps are reported as they stand, and the runs still missing
-are listed.
+``xlabel``, ``logx`` and (pareto) ``logy``. Partial sweeps are reported as they stand, and the
+runs still missing are listed.
 
     ris-report --status multirun/scenarios/<time>    # finished, running, interrupted, not started; time left
 """
@@ -72,7 +72,7 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
             elif figure == "sweep":
                 figures.sweep(rows, keys, x, out, settings.get("xlabel"), settings.get("logx", False))
             elif figure == "pareto":
-                figures.pareto(rows, keys, x, out, settings.get("xlabel"))
+                figures.pareto(rows, keys, x, out, settings.get("xlabel"), settings.get("logy", False))
             elif figure == "trajectory":
                 figures.trajectory(groups, keys, out)
                 distances = trajectory_table(groups, keys, list(runs[0].config.env.ris_positions))

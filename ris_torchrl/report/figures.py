@@ -7,6 +7,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import torch
+from matplotlib.ticker import FormatStrFormatter
 
 from ..envs import SystemConfig, device_layout
 from ..plotting import plot_trajectories, save_figure
@@ -186,7 +187,7 @@ def trajectory(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> Pa
     )
 
 
-def pareto(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | None = None) -> Path:
+def pareto(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | None = None, logy: bool = False) -> Path:
     """Average AoI against UAV energy per slot, each series a line through its x values (annotated),
     95 % CI bars on both axes; the non-dominated points ringed."""
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -212,11 +213,11 @@ def pareto(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | N
     points = [(r["energy_per_slot_mean"], r["aoi_mean"]) for r in rows]
     front = [p for p in points if not any(q[0] <= p[0] and q[1] <= p[1] and q != p for q in points)]
     ax.scatter(*zip(*front), s=160, facecolors="none", edgecolors="black", label="non-dominated")
-    ax.set(
-        xlabel=PANELS["energy_per_slot"],
-        ylabel=PANELS["aoi"],
-        title=f"point labels: {axis_label(x, xlabel)}" if annotated else None,
-    )
+    title = f"point labels: {axis_label(x, xlabel)}" if annotated else None
+    ax.set(xlabel=PANELS["energy_per_slot"], ylabel=PANELS["aoi"], title=title, yscale="log" if logy else "linear")
+    if logy:  # plain numbers on the log axis (10, 20, 30, ...), not powers of ten
+        for axis_formatter in (ax.yaxis.set_major_formatter, ax.yaxis.set_minor_formatter):
+            axis_formatter(FormatStrFormatter("%g"))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return save_figure(fig, out / "pareto.png", pdf=True)

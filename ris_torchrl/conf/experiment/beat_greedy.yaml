@@ -9,6 +9,7 @@ defaults:
 report:
   figures: [bars, pareto, convergence]
   x: env.omega
+  logy: true           # pareto: Random far above the others
 hydra:
   sweep:
     dir: multirun/beat_greedy/${now:%Y-%m-%d_%H-%M-%S}
