@@ -42,6 +42,12 @@ class RISUAVEnv(EnvBase):
     ``uav_energy`` (J), ``aoi_mean``, ``uploaded``, ``clipped`` are in every step's output.
     Episodes are truncated after T slots. The env draws all its randomness (fading, AO starts,
     random phases, random starts and layouts) from its own ``generator``, seeded by ``seed``.
+
+    Args:
+        config: the system (every field validated; default `SystemConfig()`, the paper's scenario).
+        batch_size: the batch of independent systems stepped at once, e.g. ``(1024,)``; ``()`` for one.
+        device: where the state and every step live (``"cpu"``, ``"cuda"``).
+        seed: the seed of the env's own generator; None draws a fresh one.
     """
 
     batch_locked = True
