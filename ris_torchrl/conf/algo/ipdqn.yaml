@@ -4,7 +4,7 @@ kind: pdqn               # pdqn | pddpg | heuristic
 population: 10           # psi; 0 = no GA
 prioritized: true
 multipass: false
-actor_lr: 3.0e-5         # the paper's best
+actor_lr: 3.0e-5         # the paper's best (our lr sweep: 3e-4 a little better, docs/results.md)
 critic_lr: 3.0e-4
 hidden_sizes: [400, 200]
 gamma: 0.9                # the P-DQN reference value; 0.99 learned nothing in 40 generations (docs/agents.md)
