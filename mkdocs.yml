@@ -9,6 +9,7 @@ strict: true
 exclude_docs: |
   README.md
   /results/**/*.md
+  /assets/**/*.md
 
 nav:
   - Home: index.md
@@ -49,6 +50,12 @@ theme:
 
 extra_css:
   - stylesheets/extra.css
+  - assets/katex/katex.min.css
+
+extra_javascript:  # KaTeX served by the site itself: the maths renders offline
+  - assets/katex/katex.min.js
+  - assets/katex/contrib/auto-render.min.js
+  - assets/katex-init.js
 
 markdown_extensions:
   - admonition
@@ -60,6 +67,8 @@ markdown_extensions:
   - pymdownx.superfences
   - pymdownx.inlinehilite
   - pymdownx.details
+  - pymdownx.arithmatex:
+      generic: true
   - pymdownx.snippets:
       # Tutorial pages include their scripts with --8<--; a missing file fails the build.
       base_path: !relative $config_dir

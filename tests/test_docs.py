@@ -12,6 +12,7 @@ import math
 import os
 import re
 import runpy
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -57,6 +58,28 @@ def test_mkdocs_build_strict(tmp_path):
     )
     assert result.returncode == 0, result.stdout + result.stderr
     assert (tmp_path / "site" / "api" / "collectors" / "index.html").is_file()
+
+
+@pytest.mark.e2e
+@pytest.mark.skipif(shutil.which("chromium") is None, reason="needs Debian's chromium (apt-get install chromium)")
+def test_the_system_model_renders_its_maths_in_headless_chromium(tmp_path):
+    """The built site in headless Chromium: KaTeX (the site's own copy, offline) renders every
+    formula of the system model page, none fails, and the screenshot is written."""
+    pytest.importorskip("mkdocs", reason="mkdocs is not installed (pip install -e '.[docs]')")
+    site = tmp_path / "site"
+    build = subprocess.run(
+        [sys.executable, "-m", "mkdocs", "build", "--strict", "--site-dir", str(site)],
+        cwd=ROOT,
+        capture_output=True,
+        env={**os.environ, "NO_MKDOCS_2_WARNING": "1"},
+    )
+    assert build.returncode == 0
+    marked = (site / "system-model" / "index.html").read_text().count('class="arithmatex"')
+    result = runpy.run_path(str(ROOT / "tools" / "docs_screenshot.py"))["render"](
+        site, "system-model", tmp_path / "system-model.png"
+    )
+    assert marked >= 40 and result["formulas"] == marked and result["errors"] == 0, (marked, result)
+    assert (tmp_path / "system-model.png").stat().st_size > 50_000
 
 
 def test_every_tutorial_script_is_included_by_a_page():

@@ -52,7 +52,14 @@ class RISUAVEnv(EnvBase):
 
     batch_locked = True
 
-    def __init__(self, config: SystemConfig | None = None, *, batch_size=(), device="cpu", seed: int | None = None):
+    def __init__(
+        self,
+        config: SystemConfig | None = None,
+        *,
+        batch_size: tuple[int, ...] | torch.Size = (),
+        device: str | torch.device = "cpu",
+        seed: int | None = None,
+    ):
         super().__init__(device=device, batch_size=torch.Size(batch_size))
         self.config = config if config is not None else SystemConfig()
         self.generator = torch.Generator(device=self.device)
