@@ -74,6 +74,9 @@ markdown_extensions:
       base_path: !relative $config_dir
       check_paths: true
 
+hooks:
+  - tools/mkdocs_config_table.py  # SystemConfig's fields as one table on the API page
+
 plugins:
   - search
   - autorefs
