@@ -76,7 +76,8 @@ def build_hppo(algo: DictConfig, env: EnvBase) -> HPPOParts:
 
 def policy_factory(algo: DictConfig, env: EnvBase | None = None):
     """``params -> (env -> policy)``: the deterministic hybrid PPO policy with the ``"actor"``
-    parameters of ``params``, built for each evaluation env (its batch and layout)."""
+    parameters of ``params``, built for each evaluation env (its batch and layout). ``env`` is
+    not needed here; it keeps the signature of the off-policy factory (``POLICY_FACTORIES``)."""
 
     def make(params: dict):
         def on(env):

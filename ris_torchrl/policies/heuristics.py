@@ -169,13 +169,19 @@ class GreedyPolicy(_HeuristicPolicy):
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         """Write the greedy device, move and charging time (see the class docstring)."""
-        cfg, env = self.config, self.env
         position, aoi, energy = tensordict["uav_position"], tensordict["aoi"], tensordict["energy"]
+        scheduled, move, delta = self.decide(position, aoi, energy, self.waypoints(position, energy))
+        return self._write(tensordict, scheduled, move, delta)
+
+    def decide(self, position, aoi, energy, waypoints) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Greedy's (scheduled device, move (..., 2) in m, charging time) from the state and the
+        ``waypoints`` (..., N, 2) of `waypoints`."""
+        cfg, env = self.config, self.env
         unavailable = torch.full_like(aoi, -1.0)
         overhead = self._upload_time(env.device_positions).diagonal(dim1=-2, dim2=-1)
         ready = self._can_upload(overhead, energy)
         target = torch.where(ready | ~ready.any(-1, keepdim=True), aoi, unavailable).argmax(-1)
-        waypoint = self.waypoints(position, energy).gather(-2, target[..., None, None].expand(*target.shape, 1, 2))
+        waypoint = waypoints.gather(-2, target[..., None, None].expand(*target.shape, 1, 2))
         move = (waypoint.squeeze(-2) - position).clamp(-cfg.a_max, cfg.a_max)
         upload_time = self._upload_time((position + move)[..., None, :])[..., 0, :]
         can_upload = self._can_upload(upload_time, energy)
@@ -185,8 +191,7 @@ class GreedyPolicy(_HeuristicPolicy):
             uploads = can_upload.any(-1)
             scheduled = torch.where(uploads, torch.where(can_upload, aoi, unavailable).argmax(-1), target)
         tau = upload_time.gather(-1, scheduled[..., None]).squeeze(-1)
-        delta = charging_time(cfg, tau, uploads)
-        return self._write(tensordict, scheduled, move, delta)
+        return scheduled, move, charging_time(cfg, tau, uploads)
 
 
 class GreedyCandidates(nn.Module):
@@ -213,9 +218,10 @@ class GreedyCandidates(nn.Module):
     def forward(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor]:
         cfg, greedy = self.config, self.greedy
         position, energy = tensordict["uav_position"], tensordict["energy"]
-        chosen = greedy(tensordict.select("uav_position", "aoi", "energy").clone(False))
-        greedy_device, greedy_params = chosen["action", "discrete"], chosen["action", "params"]
-        moves = (greedy.waypoints(position, energy) - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)
+        waypoints = greedy.waypoints(position, energy)  # once, for Greedy's action and the others
+        greedy_device, greedy_move, greedy_delta = greedy.decide(position, tensordict["aoi"], energy, waypoints)
+        greedy_params = action_params(self.env, greedy_device, position, greedy_move, greedy_delta)
+        moves = (waypoints - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)
         tau = greedy._upload_time(position[..., None, :] + moves).diagonal(dim1=-2, dim2=-1)  # (..., N)
         delta = charging_time(cfg, tau, greedy._can_upload(tau, energy))
         devices = torch.arange(cfg.n_devices, device=position.device).expand_as(tau)
