@@ -23,6 +23,7 @@ nav:
       - The GA collector in your own pipeline: tutorials/compose-pipeline.md
       - Reproducing the paper's figures: tutorials/reproduce.md
   - Results: results.md
+  - Contributing: contributing.md
   - API reference:
       - Overview: api/index.md
       - Environment: api/envs.md
