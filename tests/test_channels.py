@@ -98,3 +98,19 @@ def test_mean_rate_of_greedys_estimate_matches_the_link_budget_by_hand():
         ris = torch.tensor(cfg.ris_positions)
         got = channels.mean_rate(cfg, devices.double(), ris.double(), uav.double())[0]
         assert got.tolist() == pytest.approx(expected, rel=1e-9), phase
+
+
+def test_direct_link_by_hand_for_given_scattering():
+    """Eq. (1) at d = 50 m and 120 m with a given scattered part g: h = sqrt(alpha_0 d^-k1)
+    (sqrt(r/(r+1)) e^{-j 2 pi d / lambda} + sqrt(1/(r+1)) g), every factor computed here in
+    plain Python (the LoS phase and the sign of g both matter for the sum)."""
+    cfg = SystemConfig(r_ud=3.0)
+    d = torch.tensor([50.0, 120.0], dtype=torch.float64)
+    g = torch.tensor([0.3 - 0.8j, -1.1 + 0.2j], dtype=torch.complex128)
+    h = channels.direct_channel(d, g, cfg)
+    wavelength = 299_792_458.0 / cfg.f_c
+    for k, (distance, scattered) in enumerate(zip([50.0, 120.0], [0.3 - 0.8j, -1.1 + 0.2j])):
+        phase = -2 * math.pi * distance / wavelength
+        los = complex(math.cos(phase), math.sin(phase))
+        expected = math.sqrt(cfg.alpha_0 * distance**-cfg.k1) * (math.sqrt(3 / 4) * los + math.sqrt(1 / 4) * scattered)
+        assert complex(h[k]) == pytest.approx(expected, rel=1e-9)
