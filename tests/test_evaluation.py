@@ -37,3 +37,32 @@ def test_episode_summary_of_a_hand_built_rollout():
         assert summary[name] == pytest.approx((first + second) / 2), name
         assert summary[f"{name}_std"] == pytest.approx(std), name
         assert summary[f"{name}_sem"] == pytest.approx(std / math.sqrt(2)), name
+
+
+def test_trajectory_csv_of_a_hand_built_rollout(tmp_path):
+    """trajectory.csv: slot 0 the start (device -1, no upload), then per slot the UAV position
+    after the move, the scheduled device with its position and whether it uploaded."""
+    import csv
+
+    from ris_torchrl.envs import RISUAVEnv, SystemConfig
+    from ris_torchrl.evaluation import save_trajectory
+
+    env = RISUAVEnv(SystemConfig(n_devices=2, device_positions=[[10.0, 20.0], [300.0, 40.0]]), batch_size=(2,))
+    start = torch.tensor([[[0.0, 0.0], [5.0, 5.0], [9.0, 7.0]], [[1.0, 1.0]] * 3])
+    after = torch.tensor([[[5.0, 5.0], [9.0, 7.0], [29.0, 27.0]], [[2.0, 2.0]] * 3])
+    rollout = TensorDict(
+        {"uav_position": start, "action": {"discrete": torch.tensor([[1, 0, 0], [1, 1, 1]])},
+         "next": {"uav_position": after, "uploaded": torch.tensor([[False, True, True], [True] * 3])}},
+        batch_size=[2, 3],
+    )  # fmt: skip
+    save_trajectory(rollout, env, tmp_path / "trajectory.png", title="test")
+    with (tmp_path / "trajectory.csv").open() as stream:
+        rows = list(csv.reader(stream))
+    assert rows == [
+        ["slot", "x", "y", "device", "device_x", "device_y", "uploaded"],
+        ["0", "0.0", "0.0", "-1", "", "", "0"],
+        ["1", "5.0", "5.0", "1", "300.0", "40.0", "0"],
+        ["2", "9.0", "7.0", "0", "10.0", "20.0", "1"],
+        ["3", "29.0", "27.0", "0", "10.0", "20.0", "1"],
+    ]
+    assert (tmp_path / "trajectory.png").stat().st_size > 0

@@ -124,6 +124,10 @@ def mutate(source: str, index: int) -> tuple[str, int, str]:
                 setattr(parent, field, node.operand)
             elif isinstance(value, list):
                 setattr(parent, field, [node.operand if item is node else item for item in value])
+    line = source.splitlines()[node.lineno - 1]
+    if node.end_lineno == node.lineno and kind in ("constant", "unary"):  # show it in its line
+        change = f"{line[: node.col_offset].lstrip()}[{before} -> {after}]{line[node.end_col_offset :]}"
+        return ast.unparse(tree), node.lineno, short(change, 110)
     return ast.unparse(tree), node.lineno, f"{short(before)}  ->  {short(after)}"
 
 
