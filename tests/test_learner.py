@@ -40,11 +40,12 @@ def test_store_keeps_the_loss_keys_and_leaves_the_batch_alone():
     assert (batch == before).all()
 
 
-def test_n_step_store_sums_discounted_rewards_up_to_the_episode_end():
-    """Episodes of 5 slots, n = 3, gamma 0.9: reward r_t + 0.9 r_t+1 + 0.81 r_t+2 (fewer terms at
-    the end), next observation 3 slots on (the last one at the end), and a TD target discounted
-    by gamma^k with k the slots spanned."""
-    learner = make_learner(prioritized=False, n_steps=3)
+@pytest.mark.parametrize("n", [2, 3])
+def test_n_step_store_sums_discounted_rewards_up_to_the_episode_end(n):
+    """Episodes of 5 slots, n = 2 and 3, gamma 0.9: reward r_t + 0.9 r_t+1 (+ 0.81 r_t+2; fewer
+    terms at the end), next observation n slots on (the last one at the end), and a TD target
+    discounted by gamma^k with k the slots spanned."""
+    learner = make_learner(prioritized=False, n_steps=n)
     batch = random_transitions(*SPECS, 10).reshape(2, 5)
     obs = torch.arange(10.0).reshape(2, 5, 1).expand_as(batch["observation"])
     batch["observation"], batch["next", "observation"] = obs, obs + 1
@@ -52,8 +53,8 @@ def test_n_step_store_sums_discounted_rewards_up_to_the_episode_end():
     reward = batch["next", "reward"].squeeze(-1)
     learner.store(batch)
     stored = learner.buffer[:]
-    spans = torch.tensor([3, 3, 3, 2, 1]).repeat(2)
-    expected = torch.stack([sum(0.9**i * reward[:, t + i] for i in range(3) if t + i < 5) for t in range(5)], -1)
+    spans = torch.tensor([min(n, 5 - t) for t in range(5)]).repeat(2)
+    expected = torch.stack([sum(0.9**i * reward[:, t + i] for i in range(n) if t + i < 5) for t in range(5)], -1)
     torch.testing.assert_close(stored["next", "reward"].squeeze(-1), expected.reshape(10))
     torch.testing.assert_close(stored["steps_to_next_obs"].squeeze(-1), spans)
     torch.testing.assert_close(stored["next", "observation"][:, 0], stored["observation"][:, 0] + spans)
@@ -169,3 +170,19 @@ def test_polyak_targets_move_by_tau_toward_the_networks():
         assert trained[name]
         for key, want in expected[name].items():
             torch.testing.assert_close(getattr(loss, f"target_{name}")[key], want, rtol=1e-6, atol=1e-7)
+
+
+def test_learn_reports_the_mean_loss_of_its_updates(monkeypatch):
+    """``learn(k)``: k updates on fresh samples, each loss averaged over them (what metrics.csv logs)."""
+    learner = make_learner(prioritized=False)
+    learner.store(random_transitions(*SPECS, 64))
+    losses = iter(
+        [
+            {"loss_value": 1.0, "loss_actor": -2.0},
+            {"loss_value": 2.0, "loss_actor": 0.0},
+            {"loss_value": 6.0, "loss_actor": -1.0},
+        ]
+    )
+    monkeypatch.setattr(learner, "update", lambda batch: next(losses))
+    assert learner.learn(3) == {"loss_value": 3.0, "loss_actor": -1.0}
+    assert learner.learn(0) == {}
