@@ -304,3 +304,20 @@ def test_fittest_rl_actor_becomes_the_first_elite():
     assert population.params.batch_size == torch.Size([PSI])
     assert_td_equal(population.params[0], actor_parameters(modules.actor.module))
     assert_td_equal(population.params[1], before[2])  # then the fittest individual
+
+
+def test_population_of_two_is_the_smallest_and_evolves_only_once_rated():
+    """Two individuals are allowed (one elite, one child), one is not; ``evolve`` refuses a fresh
+    or re-proposed generation until ``rate`` has recorded its fitness."""
+    nets = [torch.nn.Linear(3, 2) for _ in range(3)]
+    with pytest.raises(ValueError, match="population has 1 individuals: allowed >= 2"):
+        Population(nets[:1])
+    population = Population(nets[:2], seed=0)
+    rl_actor = actor_parameters(nets[2])
+    with pytest.raises(RuntimeError, match="call rate\\(\\) first"):
+        population.evolve(rl_actor)  # nothing rated yet
+    population.candidates(rl_actor)
+    population.rate(torch.tensor([1.0, 2.0, 3.0]))
+    population.evolve(rl_actor)
+    with pytest.raises(RuntimeError, match="call rate\\(\\) first"):
+        population.evolve(rl_actor)  # its fitness was used
