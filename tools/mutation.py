@@ -10,7 +10,8 @@ the repository (``git ls-files``) in a temporary directory.
 
 Mutants are drawn with a fixed seed from every eligible site of the module's AST, so a run is
 repeatable; ``--mutants 0`` takes every site. One pytest process per mutant (``-x``, one torch
-thread); a mutant whose tests run past ``--timeout`` counts as killed (it hangs).
+thread); a mutant whose tests run past ``--timeout`` (default: ten times the unmutated run)
+counts as killed (it hangs).
 """
 
 from __future__ import annotations
@@ -164,7 +165,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--modules", nargs="+", default=list(TARGETS), help="modules (paths as in TARGETS)")
     parser.add_argument("--mutants", type=int, default=12, help="mutants per module (0: every site)")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--timeout", type=float, default=600.0, help="seconds per mutant's tests")
+    parser.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        help="seconds per mutant's tests (default: 10 x the unmutated run, >= 60)",
+    )
     parser.add_argument("--out", type=Path, default=None, help="write the mutants and their fate as JSON")
     args = parser.parse_args(argv)
     unknown = [m for m in args.modules if m not in TARGETS]
@@ -176,9 +182,10 @@ def main(argv: list[str] | None = None) -> None:
         copy_repository(copy)
         for module in args.modules:
             original = (copy / module).read_text()
-            fate, seconds = run_tests(copy, TARGETS[module], args.timeout)
+            fate, seconds = run_tests(copy, TARGETS[module], args.timeout or 3600.0)
             if fate != "survived":
                 sys.exit(f"{module}: its tests fail before any mutation ({fate})")
+            timeout = args.timeout or max(60.0, 10 * seconds)  # past it a mutant hangs: killed
             count = len(sites(ast.parse(original)))
             chosen = sorted(random.Random(args.seed).sample(range(count), min(args.mutants or count, count)))
             print(f"{module}: {len(chosen)} of {count} sites; tests {seconds:.0f} s unmutated", flush=True)
@@ -186,7 +193,7 @@ def main(argv: list[str] | None = None) -> None:
                 for index in chosen:
                     source, line, change = mutate(original, index)
                     (copy / module).write_text(source)
-                    fate, seconds = run_tests(copy, TARGETS[module], args.timeout)
+                    fate, seconds = run_tests(copy, TARGETS[module], timeout)
                     results.append(Mutant(module, line, change, fate, round(seconds, 1)))
                     print(f"  {fate:<8} line {line}: {change}", flush=True)
             finally:
