@@ -101,6 +101,18 @@ def test_len_is_the_number_of_generations():
     assert len(list(collector)) == 2
 
 
+def test_shutdown_closes_the_env_once():
+    collector, _, _ = make_collector(generations=1)
+    collect(collector)
+    collector.shutdown()
+    assert collector.env.is_closed
+    collector.shutdown()  # closing again is a no-op, not an error
+    kept, _, _ = make_collector(generations=1)
+    collect(kept)
+    kept.shutdown(close_env=False)
+    assert not kept.env.is_closed
+
+
 def test_last_row_is_the_rl_actor_and_rows_are_the_individuals():
     """Without exploration the actions are the actors' own outputs on the observations: the last
     row the RL actor's, row i individual i's (the vmapped forward equals the networks one by one)."""
