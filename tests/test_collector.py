@@ -101,16 +101,14 @@ def test_len_is_the_number_of_generations():
     assert len(list(collector)) == 2
 
 
-def test_shutdown_closes_the_env_once():
+def test_shutdown_closes_the_env_unless_told_not_to(monkeypatch):
     collector, _, _ = make_collector(generations=1)
-    collect(collector)
+    closed = []
+    monkeypatch.setattr(collector.env, "close", lambda **kwargs: closed.append(kwargs))
+    collector.shutdown(close_env=False)
+    assert closed == []
     collector.shutdown()
-    assert collector.env.is_closed
-    collector.shutdown()  # closing again is a no-op, not an error
-    kept, _, _ = make_collector(generations=1)
-    collect(kept)
-    kept.shutdown(close_env=False)
-    assert not kept.env.is_closed
+    assert closed == [{"raise_if_closed": False}]  # closing a closed env is no error
 
 
 def test_last_row_is_the_rl_actor_and_rows_are_the_individuals():

@@ -109,7 +109,7 @@ class EvolutionaryCollector(BaseCollector):
 
     def shutdown(self, timeout: float | None = None, close_env: bool = True, raise_on_error: bool = True) -> None:
         """Close the environment (``close_env``)."""
-        if close_env and not self.env.is_closed:
+        if close_env:
             self.env.close(raise_if_closed=False)
 
     def set_seed(self, seed: int, static_seed: bool = False) -> int:
