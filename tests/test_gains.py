@@ -71,3 +71,19 @@ def test_the_controllers_order_on_the_scheduled_device():
         means[phase] = env._gains(position, scheduled).gather(-1, scheduled[:, None]).mean().item()
     assert means["optimal"] > means["ao"] >= max(means["fixed"], means["off"])
     assert means["optimal"] > 2 * means["off"]
+
+
+def test_resampled_layouts_in_a_two_dimensional_batch():
+    """A (2, 3) batch of envs, each with its own layout: the same brute-force gains as the six
+    states flattened (the resampled path indexes the serving RIS and links per env)."""
+    config = SystemConfig(m_r=2, m_c=3, bits=1, phase="optimal", resample_layout=True)
+    env = RISUAVEnv(config, batch_size=(2, 3), seed=0)
+    env.reset()
+    flat = RISUAVEnv(config, batch_size=(BATCH,), seed=0)
+    flat.device_positions = env.device_positions.reshape(BATCH, config.n_devices, 2).clone()
+    _, position, scheduled = env_and_state("optimal")
+    best = independent_best_gain(flat, position, scheduled, seed=11)
+    env.generator.manual_seed(11)
+    gains = env._gains(position.reshape(2, 3, 2), scheduled.reshape(2, 3))
+    got = gains.gather(-1, scheduled.reshape(2, 3, 1)).reshape(BATCH)
+    assert torch.allclose(got, best, rtol=1e-4, atol=0.0)
