@@ -122,7 +122,8 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | Non
         ax.set(ylabel=label, xlabel=axis_label(x, xlabel))
         ax.grid(axis="y", alpha=0.3)
         if len(series) > 1:
-            ax.legend(fontsize=8)
+            ax.set_ylim(top=ax.get_ylim()[1] * 1.3)  # room for the legend above the bars
+            ax.legend(fontsize=8, loc="upper right", ncol=min(len(series), 2))
     return save_figure(fig, out / "bars.png", pdf=True)
 
 
