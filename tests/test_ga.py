@@ -321,3 +321,8 @@ def test_population_of_two_is_the_smallest_and_evolves_only_once_rated():
     population.evolve(rl_actor)
     with pytest.raises(RuntimeError, match="call rate\\(\\) first"):
         population.evolve(rl_actor)  # its fitness was used
+    population.candidates(rl_actor)
+    population.rate(torch.tensor([1.0, 2.0, 3.0]))
+    population.candidates(rl_actor)  # new candidates: the old fitness is not theirs
+    with pytest.raises(RuntimeError, match="call rate\\(\\) first"):
+        population.evolve(rl_actor)
