@@ -2,6 +2,7 @@
 
 import pytest
 import torch
+from tensordict import TensorDict
 
 from ris_torchrl import RISUAVEnv, SystemConfig
 from ris_torchrl.policies import FixedPolicy, GreedyPolicy, RandomPolicy, TowardDeviceRule
@@ -73,3 +74,30 @@ def test_greedy_schedule_target_schedules_the_device_it_flies_to():
 def test_greedy_refuses_an_unknown_schedule():
     with pytest.raises(ValueError, match="schedule='nearest' is invalid: allowed one of ready, target"):
         GreedyPolicy(RISUAVEnv(SystemConfig(), batch_size=(1,), seed=0), schedule="nearest")
+
+
+@pytest.mark.parametrize("schedule", ["ready", "target"])
+def test_greedy_and_its_candidates_act_per_env_in_any_batch_shape(schedule):
+    """A (2, 3) batch acts as the same six states flattened, each env on its own: env 1 has empty
+    buffers (no device ready) and targets its oldest device whatever the other envs hold."""
+    from ris_torchrl.policies import GreedyCandidates
+
+    cfg = SystemConfig()
+    generator = torch.Generator().manual_seed(3)
+    state = {
+        "uav_position": torch.rand(6, 2, generator=generator) * 400.0,
+        "aoi": torch.randint(1, 60, (6, cfg.n_devices), generator=generator).float(),
+        "energy": torch.full((6, cfg.n_devices), cfg.e_max),
+    }
+    state["energy"][1] = 0.0
+    flat_env, env = RISUAVEnv(cfg, batch_size=(6,)), RISUAVEnv(cfg, batch_size=(2, 3))
+    flat = GreedyPolicy(flat_env, schedule=schedule)(TensorDict(state, batch_size=[6]))
+    shaped = GreedyPolicy(env, schedule=schedule)(TensorDict(state, batch_size=[6]).reshape(2, 3))
+    for key in (("action", "discrete"), ("action", "params")):
+        assert torch.equal(shaped[key].flatten(0, 1), flat[key])
+    if schedule == "target":
+        assert flat["action", "discrete"][1] == state["aoi"][1].argmax()
+    flat_candidates = GreedyCandidates(flat_env)(TensorDict(state, batch_size=[6]))
+    candidates = GreedyCandidates(env)(TensorDict(state, batch_size=[6]).reshape(2, 3))
+    for got, expected in zip(candidates, flat_candidates):
+        assert torch.equal(got.flatten(0, 1), expected)
