@@ -271,8 +271,12 @@ def test_every_algo_writes_its_run_directory(runs, algo):
     # the sweep stops at a failing job: look for this algorithm's own output first
     assert (run_dir / "summary.json").exists(), f"{result.args}\nexit {result.returncode}\n{result.stderr[-3000:]}"
     assert f"run directory: {run_dir}\n" in result.stdout
-    printed = result.stdout[: result.stdout.index(f"run directory: {run_dir}\n")]
-    printed = json.loads(printed[printed.rindex('{\n  "algo"') :])  # the summary it prints
+    output = result.stdout[: result.stdout.index(f"run directory: {run_dir}\n")]
+    start = output.rindex('{\n  "algo"')
+    end = output.index("\n}\n", start) + 2
+    printed = json.loads(output[start:end])  # the summary it prints, then the reference levels
+    standing = output[end:].split("\n")
+    assert standing[2].startswith("this run") and (algo not in LEARNERS or standing[3].startswith("Greedy"))
 
     summary = json.loads((run_dir / "summary.json").read_text())
     assert_summary(summary, algo)
