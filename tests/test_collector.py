@@ -99,6 +99,19 @@ def test_len_is_the_number_of_generations():
     collector, _, _ = make_collector(generations=2)
     assert len(collector) == 2
     assert len(list(collector)) == 2
+    empty, _, _ = make_collector(generations=0)
+    assert len(empty) == 0 and collect(empty) == []
+
+
+def test_a_rollout_is_a_whole_episode_however_long():
+    """An episode of 130 slots (longer than the default 120) is rolled out whole, not cut short."""
+    torch.manual_seed(0)
+    env = RISUAVEnv(SystemConfig(n_slots=130, n_devices=3), batch_size=(PSI + 1,), seed=0)
+    modules = make_pdqn_modules(env.observation_spec, env.action_spec, **SIZES)
+    nets = [make_pdqn_modules(env.observation_spec, env.action_spec, **SIZES).actor.module for _ in range(PSI)]
+    collector = EvolutionaryCollector(env, modules.actor, modules.critic, Population(nets, seed=0), generations=1)
+    (batch,) = collect(collector)
+    assert batch.shape == (PSI + 1, 130) and batch["next", "truncated"][:, -1].all()
 
 
 def test_shutdown_closes_the_env_unless_told_not_to(monkeypatch):

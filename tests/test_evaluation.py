@@ -48,6 +48,7 @@ def test_trajectory_csv_of_a_hand_built_rollout(tmp_path):
     from ris_torchrl.evaluation import save_trajectory
 
     env = RISUAVEnv(SystemConfig(n_devices=2, device_positions=[[10.0, 20.0], [300.0, 40.0]]), batch_size=(2,))
+    env.device_positions[1] = torch.tensor([[50.0, 50.0], [60.0, 60.0]])  # episode 1's layout: not drawn
     start = torch.tensor([[[0.0, 0.0], [5.0, 5.0], [9.0, 7.0]], [[1.0, 1.0]] * 3])
     after = torch.tensor([[[5.0, 5.0], [9.0, 7.0], [29.0, 27.0]], [[2.0, 2.0]] * 3])
     rollout = TensorDict(

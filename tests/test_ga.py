@@ -326,3 +326,20 @@ def test_population_of_two_is_the_smallest_and_evolves_only_once_rated():
     population.candidates(rl_actor)  # new candidates: the old fitness is not theirs
     with pytest.raises(RuntimeError, match="call rate\\(\\) first"):
         population.evolve(rl_actor)
+
+
+def test_the_ga_defaults_are_the_shipped_config():
+    """`Population` and `next_generation` used without the CLI take the values ``algo=ipdqn`` ships."""
+    import inspect
+    from pathlib import Path
+
+    from omegaconf import OmegaConf
+
+    import ris_torchrl
+
+    shipped = OmegaConf.load(Path(ris_torchrl.__file__).parent / "conf" / "algo" / "ipdqn.yaml")
+    for function in (Population.__init__, ga.next_generation):
+        defaults = {
+            k: p.default for k, p in inspect.signature(function).parameters.items() if k.startswith("mutation_")
+        }
+        assert defaults == {k: shipped[k] for k in ("mutation_rate", "mutation_scale", "mutation_fraction")}
