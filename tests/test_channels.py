@@ -114,3 +114,18 @@ def test_direct_link_by_hand_for_given_scattering():
         los = complex(math.cos(phase), math.sin(phase))
         expected = math.sqrt(cfg.alpha_0 * distance**-cfg.k1) * (math.sqrt(3 / 4) * los + math.sqrt(1 / 4) * scattered)
         assert complex(h[k]) == pytest.approx(expected, rel=1e-9)
+
+
+def test_uav_ris_link_by_hand_element_by_element():
+    """Eq. (2) element by element: h_UR[r M_c + c] = sqrt(alpha_0 d^-k2) e^{-j 2 pi s (r u_x + c u_y)}
+    with u the horizontal direction cosines of the UAV seen from the RIS, s the spacing in wavelengths."""
+    cfg = SystemConfig(m_r=2, m_c=3)
+    uav, ris = (230.0, 160.0, 15.0), tuple(cfg.ris_positions[0])
+    h = channels.uav_ris_channel(torch.tensor(uav, dtype=torch.float64), torch.tensor(ris, dtype=torch.float64), cfg)
+    d = math.dist(uav, ris)
+    u_x, u_y = (uav[0] - ris[0]) / d, (uav[1] - ris[1]) / d
+    for r in range(2):
+        for c in range(3):
+            phase = -2 * math.pi * cfg.spacing * (r * u_x + c * u_y)
+            expected = math.sqrt(cfg.alpha_0 * d**-cfg.k2) * complex(math.cos(phase), math.sin(phase))
+            assert complex(h[r * 3 + c]) == pytest.approx(expected, rel=1e-9)

@@ -101,6 +101,9 @@ def test_len_is_the_number_of_generations():
     assert len(list(collector)) == 2
     empty, _, _ = make_collector(generations=0)
     assert len(empty) == 0 and collect(empty) == []
+    endless, _, _ = make_collector()  # the default: no end, so no length
+    with pytest.raises(RuntimeError, match="endless"):
+        len(endless)
 
 
 def test_a_rollout_is_a_whole_episode_however_long():

@@ -39,11 +39,12 @@ def test_episode_summary_of_a_hand_built_rollout():
         assert summary[f"{name}_sem"] == pytest.approx(std / math.sqrt(2)), name
 
 
-def test_trajectory_csv_of_a_hand_built_rollout(tmp_path):
+def test_trajectory_csv_of_a_hand_built_rollout(tmp_path, monkeypatch):
     """trajectory.csv: slot 0 the start (device -1, no upload), then per slot the UAV position
     after the move, the scheduled device with its position and whether it uploaded."""
     import csv
 
+    from ris_torchrl import evaluation
     from ris_torchrl.envs import RISUAVEnv, SystemConfig
     from ris_torchrl.evaluation import save_trajectory
 
@@ -56,8 +57,11 @@ def test_trajectory_csv_of_a_hand_built_rollout(tmp_path):
          "next": {"uav_position": after, "uploaded": torch.tensor([[False, True, True], [True] * 3])}},
         batch_size=[2, 3],
     )  # fmt: skip
-    save_trajectory(rollout, env, tmp_path / "trajectory.png", title="test")
-    with (tmp_path / "trajectory.csv").open() as stream:
+    drawn = {}
+    monkeypatch.setattr(evaluation, "plot_trajectory", lambda path, devices, *a, **k: drawn.update(devices=devices))
+    save_trajectory(rollout, env, tmp_path / "new" / "run" / "trajectory.png", title="test")  # its folders made
+    assert torch.equal(drawn["devices"], env.device_positions[0])  # episode 0's own layout
+    with (tmp_path / "new" / "run" / "trajectory.csv").open() as stream:
         rows = list(csv.reader(stream))
     assert rows == [
         ["slot", "x", "y", "device", "device_x", "device_y", "uploaded"],
@@ -66,4 +70,16 @@ def test_trajectory_csv_of_a_hand_built_rollout(tmp_path):
         ["2", "9.0", "7.0", "0", "10.0", "20.0", "1"],
         ["3", "29.0", "27.0", "0", "10.0", "20.0", "1"],
     ]
-    assert (tmp_path / "trajectory.png").stat().st_size > 0
+
+
+def test_one_episode_has_no_spread():
+    """A single episode: the mean is its value, the standard deviation and error are 0 (not NaN)."""
+    rollout = TensorDict(
+        {"next": {"aoi_mean": torch.tensor([[2.0, 4.0]]), "uav_energy": torch.tensor([[10.0, 30.0]]),
+                  "uploaded": torch.tensor([[True, False]]), "clipped": torch.tensor([[False, False]]),
+                  "reward": torch.tensor([[[-1.0], [-3.0]]])}},
+        batch_size=[1, 2],
+    )  # fmt: skip
+    summary = episode_summary(rollout)
+    assert summary["aoi"] == 3.0 and summary["return"] == -4.0
+    assert all(summary[f"{name}_{kind}"] == 0.0 for name in ("aoi", "return") for kind in ("std", "sem"))
