@@ -261,7 +261,7 @@ def test_invalid_arguments_raise():
     with pytest.raises(ValueError, match="population"):
         Population([])
     for batch in (PSI, PSI + 2):
-        with pytest.raises(ValueError, match="batch_size"):
+        with pytest.raises(ValueError, match=rf"batch_size=\({batch},\) is invalid: allowed \({PSI + 1},\)"):
             EvolutionaryCollector(make_env(0, batch), modules.actor, modules.critic, Population(nets))
     with pytest.raises(ValueError, match="batch_size"):
         EvolutionaryCollector(

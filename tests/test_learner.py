@@ -186,3 +186,46 @@ def test_learn_reports_the_mean_loss_of_its_updates(monkeypatch):
     monkeypatch.setattr(learner, "update", lambda batch: next(losses))
     assert learner.learn(3) == {"loss_value": 3.0, "loss_actor": -1.0}
     assert learner.learn(0) == {}
+
+
+def test_the_actor_descends_its_own_loss():
+    """With plain SGD on both networks, the actor's parameters move by -lr x the gradient of
+    ``loss_actor`` alone (the value loss does not reach them), the critic's by -lr x that of
+    ``loss_value`` alone."""
+    reference = make_learner(prioritized=False)
+    lr = 0.5
+    params = {
+        name: [p for p in getattr(reference.loss, f"{name}_network_params").values(True, True) if p.requires_grad]
+        for name in ("actor", "critic")
+    }
+    sgd = [torch.optim.SGD(params["actor"], lr=lr), torch.optim.SGD(params["critic"], lr=lr)]
+    learner = Learner(reference.loss, sgd, reference.buffer, tau=0.1)
+    learner.store(random_transitions(*SPECS, 64))
+    batch = learner.buffer.sample()
+    losses = learner.loss(batch.clone())
+    grads = {
+        "actor": torch.autograd.grad(losses["loss_actor"], params["actor"], retain_graph=True),
+        "critic": torch.autograd.grad(losses["loss_value"], params["critic"]),
+    }
+    before = {name: [p.detach().clone() for p in group] for name, group in params.items()}
+    learner.update(batch)
+    for name in params:
+        for old, new, grad in zip(before[name], params[name], grads[name]):
+            torch.testing.assert_close(new.detach() - old, -lr * grad, rtol=1e-4, atol=1e-7)
+
+
+def test_adam_without_an_actor_rate_trains_the_critic_only():
+    """``Learner.adam`` with no ``actor_lr``: one optimiser, the critic's; the actor stays put."""
+    learner = make_learner(prioritized=False, actor_lr=None)
+    assert len(learner.optimizers) == 1
+    actor = learner.loss.actor_network_params.clone()
+    learner.store(random_transitions(*SPECS, 64))
+    learner.learn(2)
+    assert (learner.loss.actor_network_params == actor).all()
+
+
+def test_beta_reaches_one_after_a_single_scheduled_update():
+    learner = make_learner(beta_steps=1)
+    learner.store(random_transitions(*SPECS, 64))
+    learner.learn(1)
+    assert float(learner.buffer.sampler.beta) == pytest.approx(1.0)
