@@ -4,6 +4,7 @@ uniform draws."""
 
 import math
 
+import pytest
 import torch
 
 from ris_torchrl import RISUAVEnv, SystemConfig
@@ -19,8 +20,9 @@ def blocks(rollout, n):
     return params.gather(-2, k[..., None, None].expand(*k.shape, 1, 3))[..., 0, :], k
 
 
-def test_fixed_flies_the_diagonal_at_the_maximum_endurance_speed_round_robin():
-    config = SystemConfig(move_frame="absolute", n_slots=40)
+@pytest.mark.parametrize("t_d", [1.0, 0.8])
+def test_fixed_flies_the_diagonal_at_the_maximum_endurance_speed_round_robin(t_d):
+    config = SystemConfig(move_frame="absolute", n_slots=40, t_d=t_d)
     env = RISUAVEnv(config, batch_size=(2,), seed=0)
     rollout = env.rollout(40, FixedPolicy(env, charge_time=0.3))
     block, k = blocks(rollout, config.n_devices)
