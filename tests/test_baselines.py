@@ -22,17 +22,29 @@ def blocks(rollout, n):
 
 @pytest.mark.parametrize("t_d", [1.0, 0.8])
 def test_fixed_flies_the_diagonal_at_the_maximum_endurance_speed_round_robin(t_d):
-    config = SystemConfig(move_frame="absolute", n_slots=40, t_d=t_d)
+    """Along the diagonal and back at the maximum-endurance speed (10.2 m/s, Zeng et al. 2019):
+    out for the first 565 m, back toward the start, out again; round robin; a fixed charge."""
+    config = SystemConfig(move_frame="absolute", n_slots=120, t_d=t_d)
     env = RISUAVEnv(config, batch_size=(2,), seed=0)
-    rollout = env.rollout(40, FixedPolicy(env, charge_time=0.3))
+    rollout = env.rollout(120, FixedPolicy(env, charge_time=0.3))
     block, k = blocks(rollout, config.n_devices)
-    assert torch.equal(k, (torch.arange(40) % config.n_devices).expand(2, 40))
-    assert torch.allclose(block[..., 2], torch.full((2, 40), 0.3))
-    speed = max_endurance_speed(config)  # 10.2 m/s (Zeng et al. 2019)
+    assert torch.equal(k, (torch.arange(120) % config.n_devices).expand(2, 120))
+    assert torch.allclose(block[..., 2], torch.full((2, 120), 0.3))
+    speed = max_endurance_speed(config)
     assert 10.0 < speed < 10.5
-    travelled = speed * config.t_d * torch.arange(1, 41, dtype=torch.float32)  # within the first leg (565 m)
-    diagonal = travelled[:, None] * torch.tensor([config.x_max, config.y_max]) / math.hypot(config.x_max, config.y_max)
-    assert torch.allclose(rollout["next", "uav_position"], diagonal.expand(2, 40, 2), atol=1e-3)
+    length = math.hypot(config.x_max, config.y_max)
+    along = []
+    for slot in range(1, 121):
+        travelled = speed * t_d * slot
+        along.append(
+            travelled
+            if travelled <= length
+            else 2 * length - travelled
+            if travelled <= 2 * length
+            else travelled - 2 * length
+        )
+    diagonal = torch.tensor(along)[:, None] * torch.tensor([config.x_max, config.y_max]) / length
+    assert torch.allclose(rollout["next", "uav_position"], diagonal.expand(2, 120, 2).float(), atol=1e-3)
 
 
 def test_greedy_schedules_the_oldest_device_that_can_upload_and_charges_the_rest_of_the_slot():
