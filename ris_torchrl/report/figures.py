@@ -7,7 +7,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import torch
-from matplotlib.ticker import FormatStrFormatter
+from matplotlib.ticker import FormatStrFormatter, LogLocator
 
 from ..envs import SystemConfig, device_layout
 from ..plotting import plot_trajectories, save_figure
@@ -216,7 +216,8 @@ def pareto(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | N
     ax.scatter(*zip(*front), s=160, facecolors="none", edgecolors="black", label="non-dominated")
     title = f"point labels: {axis_label(x, xlabel)}" if annotated else None
     ax.set(xlabel=PANELS["energy_per_slot"], ylabel=PANELS["aoi"], title=title, yscale="log" if logy else "linear")
-    if logy:  # plain numbers on the log axis (10, 20, 30, ...), not powers of ten
+    if logy:  # plain numbers on the log axis (10, 12, 15, 20, 30, ...), not powers of ten
+        ax.yaxis.set_minor_locator(LogLocator(subs=(1.2, 1.5, 2.0, 3.0, 4.0, 6.0)))
         for axis_formatter in (ax.yaxis.set_major_formatter, ax.yaxis.set_minor_formatter):
             axis_formatter(FormatStrFormatter("%g"))
     ax.grid(alpha=0.3)
