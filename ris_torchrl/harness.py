@@ -35,6 +35,7 @@ from .agents import heuristic_policy
 from .envs import SystemConfig
 from .evaluation import evaluate, save_trajectory
 from .plotting import plot_curves
+from .report.words import METHOD_NAMES
 from .settings import check_settings
 
 # ``params -> (env -> policy)``: the deterministic policy of a set of trained parameters
@@ -42,7 +43,6 @@ PolicyFactory = Callable[[dict[str, TensorDict]], Callable]
 REPORTED = ("aoi", "energy_per_slot", "upload_rate", "return")
 SUMMARY_NAME = "summary.json"  # written last: a run directory that holds it is finished
 REFERENCES_NAME = "references.json"  # the levels of trainer.references on the run's scenario
-LEVEL_NAMES = {"greedy": "Greedy", "random": "Random", "fixed": "Fixed"}
 
 
 class TrainingDiverged(RuntimeError):
@@ -240,6 +240,12 @@ def reference_levels(cfg: DictConfig) -> dict[str, dict[str, float]]:
     return levels
 
 
+def read_levels(run_dir: Path) -> dict[str, dict[str, float]]:
+    """The reference levels a run wrote (references.json), empty if it has none."""
+    file = Path(run_dir) / REFERENCES_NAME
+    return json.loads(file.read_text()) if file.is_file() else {}
+
+
 def finish(
     run_dir: Path, name: str, summary: dict, rollout, env, history: list[dict], levels: dict | None = None
 ) -> dict:
@@ -261,7 +267,7 @@ def finish(
         [row["generation"] for row in evaluated],
         {label: [row[f"eval_{key}"] for row in evaluated] for key, label in panels.items()},
         run_dir / "convergence.png",
-        levels={LEVEL_NAMES[ref]: [values[key] for key in panels] for ref, values in (levels or {}).items()},
+        levels={METHOD_NAMES[ref]: [values[key] for key in panels] for ref, values in (levels or {}).items()},
     )
     checkpoint.write_text_atomic(run_dir / SUMMARY_NAME, json.dumps(summary, indent=2))
     return summary

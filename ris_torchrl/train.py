@@ -27,8 +27,9 @@ from . import checkpoint, conf
 from .agents import heuristic_policy
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate
-from .harness import LEVEL_NAMES, REFERENCES_NAME, SUMMARY_NAME, TrainingDiverged, TrainingRun, finish
+from .harness import SUMMARY_NAME, TrainingDiverged, TrainingRun, finish, read_levels
 from .loops import LOOPS, POLICY_FACTORIES
+from .report.words import METHOD_NAMES
 from .settings import check_settings
 
 conf.register_configs()
@@ -153,10 +154,9 @@ def main(cfg: DictConfig) -> None:
 
 def standing(summary: dict, run_dir: Path) -> str:
     """The run's evaluation beside the reference levels of its scenario (references.json), one line each."""
-    file = run_dir / REFERENCES_NAME
-    levels = json.loads(file.read_text()) if file.is_file() else {}
+    levels = read_levels(run_dir)
     lines = [f"{'':<10} {'AoI':>8} {'energy per slot (J)':>20} {'return':>10}"]
-    for name, values in {"this run": summary, **{LEVEL_NAMES[k]: v for k, v in levels.items()}}.items():
+    for name, values in {"this run": summary, **{METHOD_NAMES[k]: v for k, v in levels.items()}}.items():
         lines.append(f"{name:<10} {values['aoi']:>8.2f} {values['energy_per_slot']:>20.1f} {values['return']:>10.1f}")
     return "\n".join(lines)
 
@@ -194,8 +194,7 @@ def eval_main(argv: list[str] | None = None) -> None:
     params = {name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")}
     episodes = args.episodes or trainer.eval_episodes
     summary, rollout, eval_env = evaluate(make_policy(params), system, episodes, trainer.eval_seed)
-    references = run_dir / REFERENCES_NAME
-    levels = json.loads(references.read_text()) if references.is_file() else None
+    levels = read_levels(run_dir)
     summary = finish(run_dir / "eval", algo.name, summary, rollout, eval_env, state["history"], levels)
     print(json.dumps(summary, indent=2))
 

@@ -15,6 +15,7 @@ from omegaconf import OmegaConf
 
 import ris_torchrl.train  # noqa: F401  (registers the env config node)
 from ris_torchrl.report import report
+from ris_torchrl.train import flatten
 
 RIS_TRAIN = Path(sys.executable).parent / "ris-train"
 EXPERIMENTS = {
@@ -60,17 +61,6 @@ def test_full_experiments_sweep_seeds_and_methods():
     assert "ipdqn_no_eh" in compose("+experiment=emax")["hydra"]["sweeper"]["params"]["algo"]
 
 
-def flat(node: dict, prefix: str = "") -> dict:
-    """``{"a.b": value}`` for a nested dict."""
-    items = {}
-    for key, value in node.items():
-        if isinstance(value, dict):
-            items.update(flat(value, f"{prefix}{key}."))
-        else:
-            items[f"{prefix}{key}"] = value
-    return items
-
-
 ABLATION_CHANGES = {  # each row of the ablation: exactly these settings differ from AO-IPDQN as shipped
     "absolute_moves": {"env.move_frame": "absolute", "algo.actor_trains": "all"},
     "whole_window_upload": {"env.energy_accounting": "corrected"},
@@ -90,10 +80,10 @@ def test_ablation_switches_back_one_deviation_per_row():
 
     def settings(row: str) -> dict:
         config = compose("+experiment=ablation", f"ablation={row}")
-        return flat({part: config[part] for part in ("env", "algo", "trainer")})
+        return flatten({part: config[part] for part in ("env", "algo", "trainer")})
 
     shipped = settings("none")
-    default = flat({part: compose("algo=ipdqn")[part] for part in ("env", "algo")})
+    default = flatten({part: compose("algo=ipdqn")[part] for part in ("env", "algo")})
     assert {key: shipped[key] for key in default} == default  # the first row is the shipped method
     for row, changes in ABLATION_CHANGES.items():
         config = settings(row)

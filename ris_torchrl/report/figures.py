@@ -14,40 +14,13 @@ from ..plotting import plot_trajectories, save_figure
 from .runs import Run, common_generations
 from .stats import summarize
 from .tables import format_value
+from .words import AXIS_WORDS, METHOD_NAMES
 
 PANELS = {"aoi": "average AoI (slots)", "energy_per_slot": "UAV energy per slot (J)"}
 CURVES = {
     "eval_return": "evaluation return",
     "eval_aoi": "evaluation average AoI (slots)",
     "eval_energy_per_slot": "evaluation UAV energy per slot (J)",
-}
-# the figures speak in words: a config path as its quantity, a method by its name in the tables
-AXIS_WORDS = {
-    "algo.name": "method",
-    "scenario.name": "scenario",
-    "ablation.name": "deviation switched back",
-    "env.omega": "energy weight omega (J)",
-    "env.z_min": "data per upload Z_min (bit)",
-    "env.e_max": "device energy buffer E_max (J)",
-    "env.phase": "RIS phase controller",
-    "algo.actor_lr": "actor learning rate",
-    "algo.critic_lr": "critic learning rate",
-}
-METHOD_NAMES = {
-    "ipdqn": "AO-IPDQN",
-    "gapdqn": "AO-GAPDQN",
-    "pdqn": "AO-PDQN",
-    "pddpg": "AO-PDDPG",
-    "mpdqn": "AO-IPDQN, MP-DQN critic",
-    "dqn": "DQN",
-    "ipdqn_no_eh": "AO-IPDQN without EH",
-    "ipdqn_literal": "AO-IPDQN, paper-literal",
-    "hppo": "hybrid PPO",
-    "hppo_candidates": "PPO over Greedy's candidates",
-    "random": "Random",
-    "fixed": "Fixed",
-    "greedy": "Greedy",
-    "rollout": "rollout planner",
 }
 
 
