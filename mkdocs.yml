@@ -21,6 +21,7 @@ nav:
       - A custom scenario by configuration: tutorials/custom-scenario.md
       - P-DQN on your own gymnasium env: tutorials/pdqn-custom-env.md
       - The GA collector in your own pipeline: tutorials/compose-pipeline.md
+      - Deploy on your own layout: tutorials/deploy-layout.md
       - Reproducing the paper's figures: tutorials/reproduce.md
   - Results: results.md
   - Contributing: contributing.md

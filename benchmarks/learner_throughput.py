@@ -1,12 +1,14 @@
 """End-to-end training throughput: env steps consumed per second of training (collection and
 learning, evaluations excluded) of each learner at its default settings, side by side in one run.
 
-    python benchmarks/learner_throughput.py [--generations 3] [--algos ipdqn dqn hppo hppo_candidates]
+    python benchmarks/learner_throughput.py [--generations 3] [--algos ipdqn dqn hppo hppo_candidates generalist]
 
 Each learner trains through ``ris_torchrl.train.train`` (the ``ris-train`` loop itself) for a few
 generations of the default scenario and trainer; its rate is the frames of those generations over
 their rollout and update seconds from ``metrics.csv``, the first generation left out (warm-up).
-The ratio column is against AO-IPDQN. Figures go to benchmarks/README.md.
+The ratio columns are against AO-IPDQN and against PPO over the candidates with the MLP policy
+(``hppo_candidates``; the generalist's attention network is the same method on per-device tokens).
+Figures go to benchmarks/README.md.
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ def steps_per_second(algo: str, generations: int, directory: Path) -> tuple[floa
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--generations", type=int, default=3, help="generations per learner (the first is warm-up)")
-    parser.add_argument("--algos", nargs="+", default=["ipdqn", "dqn", "hppo", "hppo_candidates"])
+    parser.add_argument("--algos", nargs="+", default=["ipdqn", "dqn", "hppo", "hppo_candidates", "generalist"])
     args = parser.parse_args()
     torch.set_num_threads(1)
     rates = {}
@@ -48,11 +50,14 @@ def main() -> None:
         for algo in args.algos:
             rates[algo] = steps_per_second(algo, args.generations, Path(directory))
     print(f"torch {torch.__version__}, 1 thread, {args.generations - 1} timed generations per learner\n")
-    print("| learner | env steps per generation | env steps/s (learning included) | ratio to ipdqn |")
-    print("| --- | --- | --- | --- |")
+    print(
+        "| learner | env steps per generation | env steps/s (learning included) | ratio to ipdqn | to hppo_candidates |"
+    )
+    print("| --- | --- | --- | --- | --- |")
     base = rates.get("ipdqn", next(iter(rates.values())))[0]
+    mlp = rates.get("hppo_candidates", (float("nan"),))[0]
     for algo, (rate, frames) in rates.items():
-        print(f"| {algo} | {frames:,} | {rate:,.0f} | {rate / base:.1f} |")
+        print(f"| {algo} | {frames:,} | {rate:,.0f} | {rate / base:.1f} | {rate / mlp:.2f} |")
 
 
 if __name__ == "__main__":

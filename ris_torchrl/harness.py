@@ -36,6 +36,7 @@ from .envs import SystemConfig
 from .evaluation import evaluate, save_trajectory
 from .plotting import plot_curves
 from .report.words import METHOD_NAMES
+from .scenarios import evaluate_test_set
 from .settings import check_settings
 
 # ``params -> (env -> policy)``: the deterministic policy of a set of trained parameters
@@ -198,6 +199,9 @@ class TrainingRun:
         summary, rollout, env = self.evaluate(make_policy(self.returned(state["current"])), self.trainer.eval_seed)
         summary["selected_generation"] = self.selected["generation"]
         levels = reference_levels(self.cfg)
+        if self.cfg.get("test"):  # the experiment's held-out test set (ris_torchrl.scenarios)
+            policy = make_policy(self.returned(state["current"]))
+            evaluate_test_set(self.cfg, policy, reference_levels, self.dir)
         return finish(self.dir, self.algo.name, summary, rollout, env, self.history, levels)
 
     def evaluate_only(self, make_policy: Callable) -> dict:

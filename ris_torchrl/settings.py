@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
@@ -111,7 +112,11 @@ PPO = {
     "action": (one_of("hybrid", "candidates"), "one of hybrid, candidates"),
     "greedy_prior": (number(-BIG, BIG), f"a number in [-{BIG:g}, {BIG:g}]"),
     "train_phase": (lambda v: v is None or v in PHASE_CONTROLLERS, f"null or one of {', '.join(PHASE_CONTROLLERS)}"),
+    "network": (one_of("mlp", "attention"), "one of mlp, attention"),
     "hidden_sizes": LEARNER["hidden_sizes"],
+    "embed_dim": (integer(1, 4096), "an integer in [1, 4096]"),
+    "heads": (integer(1, 64), "an integer in [1, 64] that divides algo.embed_dim"),
+    "attention_layers": (integer(1, 16), "an integer in [1, 16]"),
     "init_std": (number(0, BIG, low_open=True), f"a number in (0, {BIG:g}]"),
     "lr": (number(0, BIG), f"a number in [0, {BIG:g}] (0: the policy stays at its initialisation)"),
     "anneal_lr": (boolean, "true or false"),
@@ -126,6 +131,15 @@ PPO = {
     "lmbda": (number(0, 1), "a number in [0, 1]"),
     "reward_scale": LEARNER["reward_scale"],
     "aoi_shaping": LEARNER["aoi_shaping"],
+}
+SCENARIO_NAMES = sorted(path.stem for path in (Path(__file__).parent / "conf" / "scenario").glob("*.yaml"))
+TEST = {  # an experiment's held-out test set (ris_torchrl.scenarios.test_set)
+    "layouts": (integer(0, 10**4), "an integer in [0, 10^4]"),
+    "first_layout": SEED,
+    "scenarios": (
+        lambda v: isinstance(v, list) and all(name in SCENARIO_NAMES for name in v),
+        f"a list of {', '.join(SCENARIO_NAMES)}",
+    ),
 }
 KINDS = ("pdqn", "pddpg", "dqn", "ppo", "heuristic")
 
@@ -143,6 +157,9 @@ def check_settings(cfg: DictConfig) -> None:
 
     for key, rule in TOP.items():
         check(key, rule)
+    if cfg.get("test"):
+        for key, rule in TEST.items():
+            check(f"test.{key}", rule)
     check("algo.kind", (one_of(*KINDS), f"one of {', '.join(KINDS)}"))
     for key, rule in TRAINER.items():
         check(f"trainer.{key}", rule)
@@ -157,6 +174,10 @@ def check_settings(cfg: DictConfig) -> None:
     if cfg.algo.kind == "ppo":
         for key, rule in PPO.items():
             check(f"algo.{key}", rule)
+        if cfg.algo.embed_dim % cfg.algo.heads:
+            raise ValueError(
+                f"algo.heads={cfg.algo.heads!r} is invalid: allowed a divisor of algo.embed_dim={cfg.algo.embed_dim}"
+            )
         return
     for key, rule in LEARNER.items():
         check(f"algo.{key}", rule)

@@ -27,9 +27,10 @@ from . import checkpoint, conf
 from .agents import heuristic_policy
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate
-from .harness import SUMMARY_NAME, TrainingDiverged, TrainingRun, finish, read_levels
+from .harness import REPORTED, SUMMARY_NAME, TrainingDiverged, TrainingRun, finish, read_levels, reference_levels
 from .loops import LOOPS, POLICY_FACTORIES
 from .report.words import METHOD_NAMES
+from .scenarios import with_overrides
 from .settings import check_settings
 
 conf.register_configs()
@@ -172,31 +173,76 @@ def cli() -> None:
         raise
 
 
+def check_runs_on(cfg: DictConfig, trained: DictConfig) -> None:
+    """``ValueError`` (one line) where a policy cannot run on ``cfg``'s scenario: networks over
+    the flat observation have input and output sizes fixed by the device count they were trained with."""
+    algo = trained.algo
+    any_count = algo.kind == "ppo" and algo.get("network") == "attention"
+    if cfg.env.n_devices != trained.env.n_devices and not any_count:
+        raise ValueError(
+            f"env.n_devices={cfg.env.n_devices} is invalid for this {algo.name} policy: allowed "
+            f"{trained.env.n_devices} (its networks' sizes are fixed by the device count it was trained with; "
+            "algo.network=attention runs on any)"
+        )
+
+
+def trained_policy(state: dict, cfg: DictConfig):
+    """``env -> policy``: the deterministic policy a run returned (its checkpoint ``state``, its
+    config ``cfg``), built for each env it is given."""
+    system = SystemConfig.from_config(cfg.env)
+    make_policy = POLICY_FACTORIES[cfg.algo.kind](cfg.algo, RISUAVEnv(system, batch_size=(1,)))
+    return make_policy({name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")})
+
+
 def eval_main(argv: list[str] | None = None) -> None:
-    """``ris-eval <run dir or checkpoint>``: re-evaluate a trained policy with the run's protocol;
-    writes summary.json, trajectory.png and convergence.png into ``<run dir>/eval``."""
-    parser = argparse.ArgumentParser(description=eval_main.__doc__.splitlines()[0])
+    """``ris-eval <run dir or checkpoint> [key=value ...]``: evaluate a trained policy with the
+    run's protocol, on its own scenario or on another one, beside Greedy and Random on that scenario."""
+    parser = argparse.ArgumentParser(
+        prog="ris-eval",
+        description="Evaluate a trained policy with its run's protocol, on the run's scenario or another one, "
+        "beside Greedy and Random on that scenario.",
+        epilog="examples:\n"
+        "  ris-eval runs/generalist/<date>_<time>                     the run's own scenario\n"
+        "  ris-eval RUN env.resample_layout=false env.layout_seed=3   one fixed layout\n"
+        "  ris-eval RUN env.n_devices=15 scenario=two_ris             15 devices, two RISs\n"
+        "writes summary.json (and references.json, trajectory.png, convergence.png) into RUN/eval, or\n"
+        "RUN/eval/<overrides> for another scenario (or --out).",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     parser.add_argument("path", help="a run directory or its checkpoint.pt")
+    parser.add_argument(
+        "overrides", nargs="*", help="env.<field>=<value>, scenario=<name>, trainer.eval_seed=, trainer.eval_episodes="
+    )
     parser.add_argument("--episodes", type=int, default=None, help="evaluation episodes (default: the run's)")
+    parser.add_argument("--out", type=Path, default=None, help="where to write (default: RUN/eval[/<overrides>])")
     args = parser.parse_args(argv)
     matplotlib.use("Agg")  # files only, no display
     try:
         state = checkpoint.load(args.path)
         run_dir = checkpoint.find_checkpoint(args.path).parent
-        cfg = checkpoint.load_config(run_dir)
+        trained = checkpoint.load_config(run_dir)
+        cfg = with_overrides(trained, args.overrides)
+        if args.episodes is not None:
+            cfg.trainer.eval_episodes = args.episodes
         check_settings(cfg)
         system = SystemConfig.from_config(cfg.env)
+        check_runs_on(cfg, trained)
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
     algo, trainer = cfg.algo, cfg.trainer
-    make_policy = POLICY_FACTORIES[algo.kind](algo, RISUAVEnv(system, batch_size=(1,)))
-    params = {name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")}
-    episodes = args.episodes or trainer.eval_episodes
-    summary, rollout, eval_env = evaluate(make_policy(params), system, episodes, trainer.eval_seed)
-    levels = read_levels(run_dir)
-    summary = finish(run_dir / "eval", algo.name, summary, rollout, eval_env, state["history"], levels)
-    print(json.dumps(summary, indent=2))
+    policy = trained_policy(state, cfg)
+    summary, rollout, eval_env = evaluate(policy, system, trainer.eval_episodes, trainer.eval_seed)
+    if args.overrides:
+        out = args.out or run_dir / "eval" / ",".join(args.overrides).replace("/", "_")
+        history = [{"generation": 0, **{f"eval_{k}": summary[k] for k in REPORTED}}]
+        levels = reference_levels(cfg)
+    else:
+        out, history, levels = args.out or run_dir / "eval", state["history"], read_levels(run_dir)
+    summary = finish(out, algo.name, summary, rollout, eval_env, history, levels)
+    print(json.dumps({k: summary[k] for k in ("algo", "aoi", "energy_per_slot", "upload_rate", "return")}, indent=2))
+    print(standing(summary, out))
+    print(f"evaluation directory: {out}")
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 import torch
+from omegaconf import OmegaConf
 
 ROOT = Path(__file__).parents[1]
 DOCS = ROOT / "docs"
@@ -111,6 +112,18 @@ def test_custom_scenario(tmp_path):
     assert result["same"], (result["cli"], result["python"])  # the CLI and SystemConfig routes agree
     assert set(result["compare"]) == {"default", "custom", "no_ris"}
     assert all((tmp_path / f"greedy_{name}.png").is_file() for name in result["compare"])
+
+
+@pytest.mark.e2e
+def test_deploy_layout(tmp_path):
+    """Train once, then the same policy on 12 devices of a given layout through ris-eval and
+    through Python: the same numbers, beside Greedy's on that layout."""
+    tutorial = load("deploy_layout.py")
+    result = tutorial["main"](tmp_path, quick=True)
+    assert {k: result["cli"][k] for k in ("aoi", "return")} == {k: result["python"][k] for k in ("aoi", "return")}
+    assert set(result["levels"]) == {"greedy", "random"}
+    trained = OmegaConf.load(tmp_path / "generalist" / "config.yaml")
+    assert trained.env.n_devices == 10 and len(tutorial["LAYOUT"]) == 12 and trained.algo.name == "generalist"
 
 
 def test_custom_scenario_page_code_runs():

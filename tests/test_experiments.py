@@ -30,6 +30,7 @@ EXPERIMENTS = {
     "ablation": "bars.png",
     "beat_greedy": "pareto.png",
     "scenarios": "bars.png",
+    "generalize": "heldout.png",
 }  # smoke/phases runs in test_docs.py::test_reproduce, through the reproduce tutorial
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
@@ -92,11 +93,31 @@ def test_ablation_switches_back_one_deviation_per_row():
         assert config["algo.name"] == "ipdqn-" + row.replace("_", "-")
 
 
-@pytest.mark.parametrize("name", [n for n in EXPERIMENTS if n not in ("learning", "scenarios")] + ["phases"])
+PAPER_EXPERIMENTS = [n for n in EXPERIMENTS if n not in ("learning", "scenarios", "generalize")]
+
+
+@pytest.mark.parametrize("name", [*PAPER_EXPERIMENTS, "phases"])
 def test_paper_experiments_run_at_the_default_budget_with_five_seeds(name):
     config = compose(f"+experiment={name}")
     assert config["trainer"]["generations"] == compose()["trainer"]["generations"]
     assert config["hydra"]["sweeper"]["params"]["seed"] == "range(5)"
+
+
+def test_generalize_trains_the_generalist_on_random_layouts_and_tests_on_held_out_ones():
+    """Without -m, +experiment=generalize is one generalist run with the experiment's test set:
+    20 fixed layouts from seed 1000 (none of them the training or validation stream's) and the suite."""
+    config = compose("+experiment=generalize", "seed=0")
+    assert (config["algo"]["name"], config["algo"]["network"], config["env"]["resample_layout"]) == (
+        "generalist",
+        "attention",
+        True,
+    )
+    assert config["test"] == {"layouts": 20, "first_layout": 1000, "scenarios": ["default", *SCENARIO_CHANGES]}
+    assert config["hydra"]["sweeper"]["params"]["seed"] == "range(5)"
+    specialists = compose("+experiment=specialists")
+    assert specialists["algo"]["name"] == "hppo_candidates" and not specialists["env"]["resample_layout"]
+    layouts = specialists["hydra"]["sweeper"]["params"]["env.layout_seed"].split(",")
+    assert all(1000 <= int(seed) < 1020 for seed in layouts)
 
 
 def test_hybrid_ppo_runs_at_its_own_budget_unless_told_otherwise():

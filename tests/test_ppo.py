@@ -57,10 +57,12 @@ def test_the_stored_log_prob_counts_the_chosen_block_only():
         assert batch[LOG_PROB_KEYS[1]][i].item() == pytest.approx(expected.item(), abs=1e-4)
 
 
+@pytest.mark.parametrize("network", ["mlp", "attention"])
 @pytest.mark.parametrize("action", ["hybrid", "candidates"])
-def test_the_ratio_is_one_before_the_first_gradient_step(action):
-    env = RISUAVEnv(SystemConfig(n_slots=8, n_devices=4), batch_size=(6,), seed=0)
-    parts = build_hppo(hppo_algo(f"algo.action={action}", "algo.greedy_prior=1.0"), env)
+def test_the_ratio_is_one_before_the_first_gradient_step(action, network):
+    env = RISUAVEnv(SystemConfig(n_slots=8, n_devices=4, resample_layout=True), batch_size=(6,), seed=0)
+    algo = hppo_algo(f"algo.action={action}", "algo.greedy_prior=1.0", f"algo.network={network}")
+    parts = build_hppo(algo, env)
     batch = collect(env, parts.policy, 48)
     with torch.no_grad():
         parts.loss.value_estimator(batch)
@@ -97,6 +99,7 @@ def metrics_values(run_dir):
 RESUMED_RUNS = {
     "hppo": ["algo=hppo", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "hppo_candidates": ["algo=hppo_candidates", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
+    "generalist": ["algo=generalist", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "ipdqn": ["algo=ipdqn"],
 }
 

@@ -40,6 +40,7 @@ hydra:
         ipdqn_literal    AO-IPDQN with every learning deviation switched back to the paper's choice
         hppo             hybrid PPO on the env's action: categorical device, bounded Gaussian parameters
         hppo_candidates  PPO choosing among Greedy's candidate actions, started at Greedy (best learner)
+        generalist       the same with attention over the devices, trained on random layouts: any layout, any device count
         random           the paper's Random: uniform device, move and charging time, random phases
         fixed            the paper's Fixed: a diagonal flight, round-robin schedule, fixed phases
         greedy           Greedy: fly to where the oldest ready device can upload (beyond the paper)

@@ -38,7 +38,8 @@ class RISUAVEnv(EnvBase):
     the scheduled device's block is used; ``config.move_frame`` says how (a_x, a_y) become the
     move (`move_of`). Observation (Eq. 23): UAV position / area, AoI / T,
     energy / E_max, then (``observe_offsets``) each device's offset from the UAV / area. Raw
-    ``uav_position`` (m), ``aoi``, ``energy`` (J) and the slot metrics
+    ``uav_position`` (m), ``aoi``, ``energy`` (J), ``device_positions`` (N, 2), m (the layout,
+    which changes at resets with ``resample_layout``) and the slot metrics
     ``uav_energy`` (J), ``aoi_mean``, ``uploaded``, ``clipped`` are in every step's output.
     Episodes are truncated after T slots. The env draws all its randomness (fading, AO starts,
     random phases, random starts and layouts) from its own ``generator``, seeded by ``seed``.
@@ -96,6 +97,7 @@ class RISUAVEnv(EnvBase):
                 obs_low.expand(*shape, -1), obs_high.expand(*shape, -1), shape=(*shape, obs_low.numel()), device=dev
             ),
             uav_position=Bounded(0.0, self._area.expand(*shape, -1), shape=(*shape, 2), device=dev),
+            device_positions=Bounded(0.0, self._area.expand(*shape, n, -1), shape=(*shape, n, 2), device=dev),
             aoi=Bounded(1.0, cfg.n_slots + 1.0, shape=(*shape, n), device=dev),
             energy=Bounded(0.0, cfg.e_max, shape=(*shape, n), device=dev),
             slot=Bounded(0, cfg.n_slots, dtype=torch.int64, **scalar),
@@ -168,6 +170,7 @@ class RISUAVEnv(EnvBase):
         if tensordict is not None and "_reset" in tensordict.keys() and "uav_position" in tensordict.keys():
             fresh = fresh.apply(lambda new, old: self._blend(tensordict, new, old), tensordict.select(*fresh.keys()))
         fresh["observation"] = self._observe(fresh["uav_position"], fresh["aoi"], fresh["energy"])
+        fresh["device_positions"] = self.device_positions.clone()
         fresh["done"] = torch.zeros(*shape, 1, dtype=torch.bool, device=dev)
         fresh["terminated"] = fresh["done"].clone()
         fresh["truncated"] = fresh["done"].clone()
@@ -244,6 +247,7 @@ class RISUAVEnv(EnvBase):
         return TensorDict(
             observation=self._observe(new_position, new_aoi, new_energy),
             uav_position=new_position,
+            device_positions=self.device_positions.clone(),
             aoi=new_aoi,
             energy=new_energy,
             slot=slot,

@@ -14,14 +14,18 @@ from tensordict import TensorDict
 from tensordict.nn import TensorDictSequential
 from torchrl.collectors import Collector
 from torchrl.envs import EnvBase
+from torchrl.modules import ValueOperator
 from torchrl.objectives import ClipPPOLoss
 
 from ..envs import RISUAVEnv
 from ..harness import TrainingRun
+from ..modules.attention import DeviceHybridNet, PointerLogits, PooledValue, Tokens
 from ..modules.layout import HybridActionLayout
 from ..modules.ppo import (
     ENTROPY_KEYS,
+    HybridPolicyNet,
     PolicyInput,
+    PriorLogits,
     collection_policy,
     make_candidate_actor,
     make_hybrid_actor,
@@ -45,22 +49,17 @@ class HPPOParts:
 
 def build_hppo(algo: DictConfig, env: EnvBase) -> HPPOParts:
     """Hybrid PPO for ``env``: any env with a hybrid action spec (``algo.action=hybrid``), or a
-    `RISUAVEnv` with Greedy's candidate actions (``candidates``). A `RISUAVEnv`'s slot is an input."""
-    n_slots = env.config.n_slots if isinstance(env, RISUAVEnv) else None
-    observation_size = env.observation_spec["observation"].shape[-1]
-    hidden = list(algo.hidden_sizes)
-    if algo.action == "candidates":
-        candidates = GreedyCandidates(env)
-        inputs = PolicyInput(n_slots, candidates)
-        actor = make_candidate_actor("policy_input", inputs.in_features(observation_size), candidates.size, hidden,
-                                     algo.greedy_prior)  # fmt: skip
-        layout, entropy_coeff = None, algo.entropy_coeff
+    `RISUAVEnv` with Greedy's candidate actions (``candidates``). ``algo.network``: ``mlp`` over
+    the flat observation (a `RISUAVEnv`'s slot is an input; one layout and device count), or
+    ``attention`` over per-device tokens (a `RISUAVEnv`; any layout and device count,
+    `ris_torchrl.modules.attention`)."""
+    if algo.network == "attention":
+        actor, value, inputs, layout = _attention_modules(algo, env)
     else:
-        layout = HybridActionLayout.from_spec(env.action_spec, getattr(env, "param_sizes", None))
-        inputs = PolicyInput(n_slots)
-        actor = make_hybrid_actor("policy_input", inputs.in_features(observation_size), layout, hidden, algo.init_std)
+        actor, value, inputs, layout = _mlp_modules(algo, env)
+    entropy_coeff = algo.entropy_coeff
+    if layout is not None:
         entropy_coeff = dict(zip(ENTROPY_KEYS, (algo.entropy_coeff, algo.param_entropy_coeff)))
-    value = make_value(observation_size, n_slots, hidden)
     options = dict(
         clip_epsilon=algo.clip_epsilon, entropy_coeff=entropy_coeff, critic_coeff=algo.critic_coeff,
         normalize_advantage=True, loss_critic_type="l2",
@@ -70,8 +69,47 @@ def build_hppo(algo: DictConfig, env: EnvBase) -> HPPOParts:
         if layout is None
         else HybridPPOLoss(actor, value, layout=layout, **options)
     )
-    loss.make_value_estimator(gamma=algo.gamma, lmbda=algo.lmbda)
+    # the per-token value is faster in GAE's plain loop than under vmap (2.2 s against 3.3 s a generation)
+    loss.make_value_estimator(gamma=algo.gamma, lmbda=algo.lmbda, deactivate_vmap=algo.network == "attention")
     return HPPOParts(actor, value, collection_policy(inputs, actor, layout), loss)
+
+
+def _mlp_modules(algo: DictConfig, env: EnvBase):
+    """Actor, value, input features and hybrid layout (None over candidates) of tanh MLPs."""
+    n_slots = env.config.n_slots if isinstance(env, RISUAVEnv) else None
+    observation_size = env.observation_spec["observation"].shape[-1]
+    hidden, layout = list(algo.hidden_sizes), None
+    if algo.action == "candidates":
+        candidates = GreedyCandidates(env)
+        inputs = PolicyInput(n_slots, candidates)
+        logits = PriorLogits(inputs.in_features(observation_size), candidates.size, hidden, algo.greedy_prior)
+        actor = make_candidate_actor(logits, "policy_input")
+    else:
+        layout = HybridActionLayout.from_spec(env.action_spec, getattr(env, "param_sizes", None))
+        inputs = PolicyInput(n_slots)
+        net = HybridPolicyNet(inputs.in_features(observation_size), layout, hidden, algo.init_std)
+        actor = make_hybrid_actor(net, "policy_input", layout)
+    return actor, make_value(observation_size, n_slots, hidden), inputs, layout
+
+
+def _attention_modules(algo: DictConfig, env: EnvBase):
+    """Actor, value, tokens and hybrid layout (None over candidates) of the attention networks."""
+    if not isinstance(env, RISUAVEnv):
+        raise ValueError("algo.network=attention needs a RISUAVEnv (its per-device tokens): allowed mlp for other envs")
+    sizes = dict(dim=algo.embed_dim, heads=algo.heads, layers=algo.attention_layers)
+    layout = None
+    if algo.action == "candidates":
+        inputs = Tokens(env, GreedyCandidates(env))
+        actor = make_candidate_actor(PointerLogits(inputs.features, prior=algo.greedy_prior, **sizes), "tokens")
+    else:
+        layout = HybridActionLayout.from_spec(env.action_spec, env.param_sizes)
+        inputs = Tokens(env)
+        actor = make_hybrid_actor(DeviceHybridNet(inputs.features, init_std=algo.init_std, **sizes), "tokens", layout)
+    value_tokens = Tokens(env, out_key="value_tokens")
+    value = TensorDictSequential(
+        value_tokens, ValueOperator(PooledValue(value_tokens.features, algo.embed_dim), in_keys=["value_tokens"])
+    )
+    return actor, value, inputs, layout
 
 
 def policy_factory(algo: DictConfig, env: EnvBase | None = None):

@@ -117,14 +117,14 @@ class MaskedLogProb(TensorDictModuleBase):
         return tensordict
 
 
-def make_hybrid_actor(
-    in_key, in_features: int, layout: HybridActionLayout, hidden_sizes: Sequence[int], init_std: float = 0.5
-) -> ProbabilisticActor:
-    """The hybrid policy: writes ``("action", "discrete")``, ``("action", "params")`` and their
-    (unmasked) log-probs; follow it with `MaskedLogProb` when collecting."""
+def make_hybrid_actor(net: nn.Module, in_key, layout: HybridActionLayout) -> ProbabilisticActor:
+    """The hybrid policy of ``net`` (``in_key`` -> logits (..., K), loc and scale (..., P):
+    `HybridPolicyNet` or `ris_torchrl.modules.attention.DeviceHybridNet`): writes
+    ``("action", "discrete")``, ``("action", "params")`` and their (unmasked) log-probs; follow it
+    with `MaskedLogProb` when collecting."""
     use_component_log_probs()
     net = TensorDictModule(
-        HybridPolicyNet(in_features, layout, hidden_sizes, init_std),
+        net,
         in_keys=[in_key],
         out_keys=[("dist", "discrete", "logits"), ("dist", "params", "loc"), ("dist", "params", "scale")],
     )
@@ -160,13 +160,11 @@ class PriorLogits(nn.Module):
         return self.net(features) + self.prior
 
 
-def make_candidate_actor(
-    in_key, in_features: int, num_candidates: int, hidden_sizes: Sequence[int], prior: float
-) -> ProbabilisticActor:
-    """A categorical policy over candidate actions: writes ``("action", "candidate")`` and its log-prob."""
-    net = TensorDictModule(
-        PriorLogits(in_features, num_candidates, hidden_sizes, prior), in_keys=[in_key], out_keys=["logits"]
-    )
+def make_candidate_actor(logits: nn.Module, in_key) -> ProbabilisticActor:
+    """A categorical policy over candidate actions with the logits of ``logits`` (``in_key`` ->
+    (..., K): `PriorLogits` or `ris_torchrl.modules.attention.PointerLogits`): writes
+    ``("action", "candidate")`` and its log-prob."""
+    net = TensorDictModule(logits, in_keys=[in_key], out_keys=["logits"])
     return ProbabilisticActor(
         net,
         in_keys=["logits"],

@@ -5,7 +5,8 @@ results table (CSV and Markdown) and the experiment's figures (PNG and PDF).
     ris-report multirun/zmin/<a> multirun/zmin/<b> --out docs/results/zmin
 
 What to draw comes from the experiment's ``report`` block (``conf/experiment/*.yaml``): ``figures``
-(bars, sweep, convergence with its table ``convergence.md``, trajectory, pareto), ``x`` (the
+(bars, sweep, convergence with its table ``convergence.md``, trajectory, pareto, heldout with its
+tables ``heldout.md`` and ``heldout.csv``), ``x`` (the
 config path on the x axis), ``series`` (config paths that name a curve; default ``algo.name``),
 ``xlabel``, ``logx`` and (pareto) ``logy``. Partial sweeps are reported as they stand, and the
 runs still missing are listed.
@@ -83,8 +84,17 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
                 generations, curves = convergence_table(by_series, series)
                 if curves:
                     write_convergence(generations, curves, series, out)
+            elif figure == "heldout":
+                from .heldout import heldout_rows, write_heldout
+
+                tested = heldout_rows(runs)
+                if tested:
+                    write_heldout(tested, out)
+                    figures.heldout(tested, out)
             else:
-                raise ValueError(f"report.figures has {figure!r}: allowed bars, sweep, convergence, trajectory, pareto")
+                raise ValueError(
+                    f"report.figures has {figure!r}: allowed bars, sweep, convergence, trajectory, pareto, heldout"
+                )
     return rows
 
 

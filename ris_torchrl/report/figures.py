@@ -196,3 +196,22 @@ def pareto(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | N
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return save_figure(fig, out / "pareto.png", pdf=True)
+
+
+def heldout(rows: list[dict], out: Path) -> Path:
+    """Per test scenario: the policy's return minus Greedy's (mean over seeds, 95 % CI bars), and
+    the specialist's minus Greedy's where one was trained there."""
+    names = [row["scenario"] for row in rows]
+    fig, ax = plt.subplots(figsize=(max(5.0, 0.45 * len(names)), 3.6))
+    at = np.arange(len(names))
+    ax.bar(at, [r["difference_mean"] for r in rows], 0.7, yerr=_ci([r["difference_ci95"] for r in rows]),
+           capsize=2, color="tab:blue", label="policy trained on random layouts")  # fmt: skip
+    special = [(i, r["specialist_return"] - r["greedy_return_mean"]) for i, r in enumerate(rows) if r["specialists"]]
+    if special:
+        ax.plot(*zip(*special), "D", color="tab:orange", label="specialist trained on the scenario")
+    ax.axhline(0.0, color="black", linewidth=0.8)
+    ax.set_xticks(at, names, rotation=60, ha="right", fontsize=8)
+    ax.set(xlabel="test scenario (held-out layouts, then the suite)", ylabel="return minus Greedy's")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    return save_figure(fig, out / "heldout.png", pdf=True)

@@ -23,6 +23,7 @@ METHOD_NAMES = {
     "ipdqn_literal": "AO-IPDQN, paper-literal",
     "hppo": "hybrid PPO",
     "hppo_candidates": "PPO over Greedy's candidates",
+    "generalist": "PPO generalist (attention, random layouts)",
     "random": "Random",
     "fixed": "Fixed",
     "greedy": "Greedy",

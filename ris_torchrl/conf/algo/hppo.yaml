@@ -10,7 +10,11 @@ algo:
   action: hybrid            # hybrid: the env's (device, move, charge); candidates: one of Greedy's candidate actions
   greedy_prior: 0.0         # candidates: fixed logit bias on Greedy's own action (0: none)
   train_phase: optimal      # phase controller in training (null: env.phase); evaluation uses env.phase
-  hidden_sizes: [128, 128]
+  network: mlp              # mlp: tanh MLPs over the flat observation (one layout, one device count); attention: per-device tokens (any layout, any device count)
+  hidden_sizes: [128, 128]  # mlp
+  embed_dim: 16             # attention: token width
+  heads: 2                  # attention: heads per layer (divides embed_dim)
+  attention_layers: 1       # attention: self-attention blocks
   init_std: 0.5             # initial std of the Gaussian before the tanh squashing
   lr: 6.0e-4
   anneal_lr: true           # linearly to zero over trainer.generations

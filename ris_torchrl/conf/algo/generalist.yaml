@@ -1,0 +1,15 @@
+# @package _global_
+# One policy for every layout (beyond the paper): PPO over Greedy's candidate actions with the
+# attention network over per-device tokens (algo.network=attention), trained on a new random
+# device layout every episode from random starts; validation and evaluation episodes draw their
+# own layouts (trainer.validation_seed, trainer.eval_seed). Runs on any layout and device count:
+# ris-eval <run dir> env.resample_layout=false env.layout_seed=1000 (docs/agents.md, "The generalist").
+defaults:
+  - hppo_candidates
+  - _self_
+algo:
+  name: generalist
+  network: attention
+  epochs: 4                 # half of hppo's: the per-token networks cost about 3x the MLP's per sample
+env:
+  resample_layout: true

@@ -1,0 +1,88 @@
+"""Scenarios named on the command line: a run's config with ``ris-eval``'s overrides on top, and
+the held-out test set of an experiment (``test:`` in its config), evaluated at a run's end.
+
+Test layouts are fixed layouts (``env.layout_seed`` from ``test.first_layout``) that no training
+stream draws and no selection sees: training draws its layouts from the env's generator (seeded by
+the run's seed), the returned policy is chosen on the layouts of ``trainer.validation_seed``, and
+the run's own evaluation uses those of ``trainer.eval_seed``. Choose settings on those; the test
+set only reports.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from . import checkpoint, conf
+from .envs import SystemConfig
+from .evaluation import evaluate
+
+EVAL_SETTINGS = ("trainer.eval_seed", "trainer.eval_episodes")  # besides env.* and scenario=
+SCENARIOS = Path(conf.__file__).parent / "scenario"
+TEST_NAME = "test.json"  # a run's results on its experiment's test set
+TESTED = ("aoi", "energy_per_slot", "return")
+
+
+def with_overrides(cfg: DictConfig, overrides: list[str]) -> DictConfig:
+    """``cfg`` with ``overrides`` merged in the order given: ``scenario=<name>`` (or
+    ``+scenario=``) merges ``conf/scenario/<name>.yaml``; ``env.<field>=``, ``trainer.eval_seed=``
+    and ``trainer.eval_episodes=`` set one value; ``ValueError`` (one line) for anything else."""
+    cfg = cfg.copy()
+    OmegaConf.set_struct(cfg, False)  # a scenario file may add its own ``scenario`` section
+    fields = {field.name for field in dataclasses.fields(SystemConfig)}
+    for override in overrides:
+        key, equals, value = override.lstrip("+").partition("=")
+        if not equals:
+            raise ValueError(f"override {override!r} is invalid: allowed key=value")
+        if key == "scenario":
+            file = SCENARIOS / f"{value}.yaml"
+            if not file.is_file():
+                names = ", ".join(sorted(path.stem for path in SCENARIOS.glob("*.yaml")))
+                raise ValueError(f"scenario={value!r} is invalid: allowed one of {names}")
+            cfg = OmegaConf.merge(cfg, OmegaConf.load(file))
+        elif (key.startswith("env.") and key[4:] in fields) or key in EVAL_SETTINGS:
+            cfg = OmegaConf.merge(cfg, OmegaConf.from_dotlist([f"{key}={value}"]))
+        else:
+            raise ValueError(
+                f"override {key!r} is invalid: allowed env.<SystemConfig field>, "
+                f"{', '.join(EVAL_SETTINGS)} or scenario=<name>"
+            )
+    return cfg
+
+
+def test_set(cfg: DictConfig) -> dict[str, list[str]]:
+    """The test scenarios of ``cfg.test`` by name, as overrides of the run's config: ``layouts``
+    fixed layouts ``layout<seed>`` (seeds from ``first_layout``) and the ``scenarios`` of
+    ``conf/scenario`` (each on its own fixed layout); empty without a ``test`` section."""
+    test = cfg.get("test")
+    if not test:
+        return {}
+    fixed = ["env.resample_layout=false"]
+    named = {
+        f"layout{seed}": [*fixed, f"env.layout_seed={seed}"]
+        for seed in range(test.first_layout, test.first_layout + test.layouts)
+    }
+    named.update({name: [*fixed, f"scenario={name}"] for name in test.scenarios})
+    return named
+
+
+def evaluate_test_set(
+    cfg: DictConfig, make_policy: Callable, levels: Callable[[DictConfig], dict], run_dir: Path
+) -> dict:
+    """Evaluate ``make_policy`` (``env -> policy``) on every scenario of `test_set` with the run's
+    protocol (``trainer.eval_episodes`` of ``trainer.eval_seed``), beside ``levels(scenario)``
+    (the reference methods' levels there, `ris_torchrl.harness.reference_levels`); writes
+    ``test.json`` (scenario -> {"policy": ..., "greedy": ..., ...}, each with `TESTED`) and returns it."""
+    results = {}
+    for name, overrides in test_set(cfg).items():
+        scenario = with_overrides(cfg, overrides)
+        system = SystemConfig.from_config(scenario.env)
+        summary, _, _ = evaluate(make_policy, system, cfg.trainer.eval_episodes, cfg.trainer.eval_seed, cfg.device)
+        results[name] = {"policy": {key: summary[key] for key in TESTED}}
+        results[name].update({ref: {key: v[key] for key in TESTED} for ref, v in levels(scenario).items()})
+    checkpoint.write_text_atomic(run_dir / TEST_NAME, json.dumps(results, indent=2))
+    return results

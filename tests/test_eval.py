@@ -1,0 +1,80 @@
+"""``ris-eval`` on another scenario: another layout and another device count for the attention
+policy (with Greedy's and Random's levels of that scenario beside it), one line and exit 2 where
+a policy cannot run there or an override is not a setting."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from hydra import compose, initialize_config_module
+
+import ris_torchrl.train as ris_train
+
+SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
+pytestmark = pytest.mark.e2e  # trains two smoke runs (about 20 s)
+LEVEL_KEYS = ("aoi", "energy_per_slot", "return")
+
+
+def config(*overrides: str):
+    with initialize_config_module("ris_torchrl.conf", version_base=None):
+        return compose("config", overrides=[*SMOKE, *overrides])
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    """A generalist (attention) run and an MLP run of PPO over the candidates, both smoke-sized."""
+    root = tmp_path_factory.mktemp("eval")
+    for name in ("generalist", "hppo_candidates"):
+        ris_train.train(
+            config(f"algo={name}", "trainer.envs=4", "algo.minibatch_size=32", "algo.epochs=1"), root / name
+        )
+    return root
+
+
+def evaluate(run_dir, *overrides: str):
+    ris_train.eval_main([str(run_dir), *overrides])
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [
+        ["env.resample_layout=false", "env.layout_seed=3"],
+        ["env.n_devices=12"],
+        ["scenario=two_ris", "env.n_devices=5"],
+    ],
+)
+def test_the_generalist_runs_on_another_scenario_beside_its_greedy_and_random(trained, overrides, capsys):
+    evaluate(trained / "generalist", *overrides)
+    out = trained / "generalist" / "eval" / ",".join(overrides)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["algo"] == "generalist" and summary["episodes"] == 2
+    levels = json.loads((out / "references.json").read_text())
+    # the generalist's own env (random layouts) with the overrides on top
+    scenario = ["env.resample_layout=true", *(override.replace("scenario=", "+scenario=") for override in overrides)]
+    for name in ("greedy", "random"):  # what ris-train algo=<name> reports on that scenario
+        run = ris_train.train(config(f"algo={name}", *scenario), trained / f"{name}-{len(overrides)}-{overrides[0]}")
+        assert {k: levels[name][k] for k in LEVEL_KEYS} == {k: run[k] for k in LEVEL_KEYS}, name
+    printed = capsys.readouterr().out
+    assert "Greedy" in printed and str(out) in printed
+
+
+def test_an_mlp_policy_on_another_device_count_is_one_line_and_exit_2(trained, capsys):
+    with pytest.raises(SystemExit) as stop:
+        evaluate(trained / "hppo_candidates", "env.n_devices=12")
+    assert stop.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: env.n_devices=12 is invalid") and "allowed 10" in err and "\n" not in err
+
+
+@pytest.mark.parametrize(
+    ("override", "named"),
+    [("algo.lr=1", "'algo.lr'"), ("env.no_such_field=1", "'env.no_such_field'"), ("scenario=nowhere", "nowhere"),
+     ("env.n_devices=0", "n_devices"), ("layout_seed", "key=value")],
+)  # fmt: skip
+def test_a_bad_override_is_one_line_and_exit_2(trained, override, named, capsys):
+    with pytest.raises(SystemExit) as stop:
+        evaluate(trained / "generalist", override)
+    assert stop.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: ") and named in err and "\n" not in err
