@@ -233,12 +233,14 @@ def eval_main(argv: list[str] | None = None) -> None:
     algo, trainer = cfg.algo, cfg.trainer
     policy = trained_policy(state, cfg)
     summary, rollout, eval_env = evaluate(policy, system, trainer.eval_episodes, trainer.eval_seed)
-    if args.overrides:
+    # the references' levels on these episodes: the run's own, or computed anew for other ones
+    same_episodes = not args.overrides and args.episodes is None
+    levels = read_levels(run_dir) if same_episodes else reference_levels(cfg)
+    if args.overrides:  # another scenario: the training curve is not this scenario's
         out = args.out or run_dir / "eval" / ",".join(args.overrides).replace("/", "_")
         history = [{"generation": 0, **{f"eval_{k}": summary[k] for k in REPORTED}}]
-        levels = reference_levels(cfg)
     else:
-        out, history, levels = args.out or run_dir / "eval", state["history"], read_levels(run_dir)
+        out, history = args.out or run_dir / "eval", state["history"]
     summary = finish(out, algo.name, summary, rollout, eval_env, history, levels)
     print(json.dumps({k: summary[k] for k in ("algo", "aoi", "energy_per_slot", "upload_rate", "return")}, indent=2))
     print(standing(summary, out))

@@ -147,11 +147,13 @@ def test_hppo_learns_a_reduced_scenario_far_beyond_random(tmp_path):
     assert learned["return"] > random["return"] + 0.5 * (greedy["return"] - random["return"]), (learned, random, greedy)
 
 
-def test_with_the_learned_part_off_the_candidates_policy_is_greedy(tmp_path):
+@pytest.mark.parametrize("algo", ["hppo_candidates", "generalist"])
+def test_with_the_learned_part_off_the_candidates_policy_is_greedy(tmp_path, algo):
     """``algo.lr=0``: the logits stay at the prior, so the deterministic policy takes Greedy's own
-    candidate in every slot and evaluates exactly as Greedy."""
-    learned = ris_train.train(config("algo=hppo_candidates", "algo.lr=0", "trainer.envs=8"), tmp_path / "off")
-    greedy = ris_train.train(config("algo=greedy"), tmp_path / "greedy")
+    candidate in every slot and evaluates exactly as Greedy (the generalist on its random layouts)."""
+    learned = ris_train.train(config(f"algo={algo}", "algo.lr=0", "trainer.envs=8"), tmp_path / "off")
+    layouts = ["env.resample_layout=true"] if algo == "generalist" else []
+    greedy = ris_train.train(config("algo=greedy", *layouts), tmp_path / "greedy")
     assert {k: learned[k] for k in ("aoi", "energy_per_slot", "return")} == {
         k: greedy[k] for k in ("aoi", "energy_per_slot", "return")
     }

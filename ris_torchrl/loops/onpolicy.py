@@ -107,7 +107,7 @@ def _attention_modules(algo: DictConfig, env: EnvBase):
         actor = make_hybrid_actor(DeviceHybridNet(inputs.features, init_std=algo.init_std, **sizes), "tokens", layout)
     value_tokens = Tokens(env, out_key="value_tokens")
     value = TensorDictSequential(
-        value_tokens, ValueOperator(PooledValue(value_tokens.features, algo.embed_dim), in_keys=["value_tokens"])
+        value_tokens, ValueOperator(PooledValue(value_tokens.features, algo.value_dim), in_keys=["value_tokens"])
     )
     return actor, value, inputs, layout
 

@@ -15,6 +15,7 @@ algo:
   embed_dim: 16             # attention: token width
   heads: 2                  # attention: heads per layer (divides embed_dim)
   attention_layers: 1       # attention: self-attention blocks
+  value_dim: 16             # attention: width of the value's per-token and output layers (Deep Sets, no attention)
   init_std: 0.5             # initial std of the Gaussian before the tanh squashing
   lr: 6.0e-4
   anneal_lr: true           # linearly to zero over trainer.generations
