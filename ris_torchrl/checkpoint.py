@@ -16,6 +16,7 @@ from pathlib import Path
 
 import torch
 from omegaconf import DictConfig, OmegaConf
+from tensordict import TensorDict, TensorDictBase
 
 CHECKPOINT_NAME = "checkpoint.pt"
 CONFIG_NAME = "config.yaml"
@@ -59,6 +60,27 @@ def write_text_atomic(file: str | Path, text: str) -> Path:
     temporary.write_text(text)
     temporary.replace(file)
     return file
+
+
+def load_params(params: TensorDictBase, module: torch.nn.Module) -> None:
+    """Put the parameters ``params`` of a checkpoint into ``module`` (``TensorDict.to_module``),
+    after checking that they fit: each of them names a tensor of ``module`` of the same shape and
+    each of ``module``'s parameters is among them, else `RunFileError` naming the first that
+    differs (a checkpoint of another network size, device count or version of the code)."""
+
+    def shapes(tensors: TensorDictBase) -> dict[str, tuple]:
+        return {".".join(k) if isinstance(k, tuple) else k: tuple(v.shape) for k, v in tensors.items(True, True)}
+
+    mine, theirs = shapes(TensorDict.from_module(module)), shapes(params)
+    wrong = [key for key in theirs if mine.get(key) != theirs[key]]
+    wrong += [name for name, _ in module.named_parameters() if name not in theirs]
+    if wrong:
+        key = wrong[0]
+        raise RunFileError(
+            f"the checkpoint's parameters do not fit this network: {key} has shape "
+            f"{theirs.get(key, 'none')} in the checkpoint and {mine.get(key, 'none')} here"
+        )
+    params.to_module(module)
 
 
 def find_checkpoint(path: str | Path) -> Path:

@@ -227,11 +227,12 @@ def eval_main(argv: list[str] | None = None) -> None:
         check_settings(cfg)
         system = SystemConfig.from_config(cfg.env)
         check_runs_on(cfg, trained)
+        policy = trained_policy(state, cfg)
+        policy(RISUAVEnv(system, batch_size=(1,)))  # the checkpoint's parameters fit the networks
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
     algo, trainer = cfg.algo, cfg.trainer
-    policy = trained_policy(state, cfg)
     summary, rollout, eval_env = evaluate(policy, system, trainer.eval_episodes, trainer.eval_seed)
     # the references' levels on these episodes: the run's own, or computed anew for other ones
     same_episodes = not args.overrides and args.episodes is None

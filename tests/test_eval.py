@@ -5,6 +5,7 @@ a policy cannot run there or an override is not a setting."""
 from __future__ import annotations
 
 import json
+import shutil
 
 import pytest
 from hydra import compose, initialize_config_module
@@ -78,3 +79,18 @@ def test_a_bad_override_is_one_line_and_exit_2(trained, override, named, capsys)
     assert stop.value.code == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and named in err and "\n" not in err
+
+
+def test_a_checkpoint_that_does_not_fit_the_network_is_one_line_and_exit_2(trained, tmp_path, capsys):
+    """A run directory whose config asks for another network than its checkpoint holds (here a
+    wider embedding) is refused before evaluating, naming the parameter that differs."""
+    run = tmp_path / "edited"
+    shutil.copytree(trained / "generalist", run)
+    config = (run / "config.yaml").read_text()
+    (run / "config.yaml").write_text(config.replace("embed_dim: 16", "embed_dim: 32"))
+    with pytest.raises(SystemExit) as stop:
+        evaluate(run)
+    assert stop.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error: the checkpoint's parameters do not fit this network: ") and "\n" not in err
+    assert "in the checkpoint and" in err

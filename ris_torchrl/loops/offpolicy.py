@@ -12,6 +12,7 @@ from omegaconf import DictConfig
 from tensordict.nn import TensorDictSequential
 from torchrl.collectors import Collector
 
+from .. import checkpoint
 from ..agents import Agent, build_agent, make_population
 from ..collectors import EvolutionaryCollector, Population, actor_parameters
 from ..envs import RISUAVEnv
@@ -43,7 +44,7 @@ def greedy_policy(agent: Agent, params: dict):
     policy = copy.deepcopy(agent.policy, copies)  # copies: id(original) -> its copy
     for module, name in ((agent.actor, "actor"), (agent.critic, "critic")):
         if id(module) in copies:
-            params[name].to_module(copies[id(module)].module)
+            checkpoint.load_params(params[name], copies[id(module)].module)
     return lambda env: policy
 
 

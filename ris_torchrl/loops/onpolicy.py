@@ -17,6 +17,7 @@ from torchrl.envs import EnvBase
 from torchrl.modules import ValueOperator
 from torchrl.objectives import ClipPPOLoss
 
+from .. import checkpoint
 from ..envs import RISUAVEnv
 from ..harness import TrainingRun
 from ..modules.attention import DeviceHybridNet, PointerLogits, PooledValue, Tokens
@@ -120,7 +121,7 @@ def policy_factory(algo: DictConfig, env: EnvBase | None = None):
     def make(params: dict):
         def on(env):
             parts = build_hppo(algo, env)
-            params["actor"].to_module(parts.actor)
+            checkpoint.load_params(params["actor"], parts.actor)
             return parts.policy
 
         return on
