@@ -54,20 +54,24 @@ def with_overrides(cfg: DictConfig, overrides: list[str]) -> DictConfig:
     return cfg
 
 
-def test_set(cfg: DictConfig) -> dict[str, list[str]]:
-    """The test scenarios of ``cfg.test`` by name, as overrides of the run's config: ``layouts``
-    fixed layouts ``layout<seed>`` (seeds from ``first_layout``) and the ``scenarios`` of
-    ``conf/scenario`` (each on its own fixed layout); empty without a ``test`` section."""
+def held_out_layouts(cfg: DictConfig) -> dict[str, list[str]]:
+    """The held-out layouts of ``cfg.test`` by name, as overrides of the run's config:
+    ``layouts`` fixed layouts ``layout<seed>``, seeds from ``first_layout``."""
     test = cfg.get("test")
     if not test:
         return {}
-    fixed = ["env.resample_layout=false"]
-    named = {
-        f"layout{seed}": [*fixed, f"env.layout_seed={seed}"]
-        for seed in range(test.first_layout, test.first_layout + test.layouts)
-    }
-    named.update({name: [*fixed, f"scenario={name}"] for name in test.scenarios})
-    return named
+    seeds = range(test.first_layout, test.first_layout + test.layouts)
+    return {f"layout{seed}": ["env.resample_layout=false", f"env.layout_seed={seed}"] for seed in seeds}
+
+
+def test_set(cfg: DictConfig) -> dict[str, list[str]]:
+    """The test scenarios of ``cfg.test`` by name, as overrides of the run's config: the
+    `held_out_layouts`, then the ``scenarios`` of ``conf/scenario`` (each on its own fixed
+    layout); empty without a ``test`` section."""
+    if not cfg.get("test"):
+        return {}
+    suite = {name: ["env.resample_layout=false", f"scenario={name}"] for name in cfg.test.scenarios}
+    return {**held_out_layouts(cfg), **suite}
 
 
 def evaluate_test_set(

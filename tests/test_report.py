@@ -157,3 +157,30 @@ def test_figures_speak_in_words(tmp_path, monkeypatch):
     assert "AO-IPDQN" in ax.get_legend_handles_labels()[1]
     figures.sweep(rows, ["algo.name", "env.omega"], "env.omega", tmp_path, xlabel="omega")
     assert drawn["sweep.png"].axes[0].get_xlabel() == "omega"  # the experiment's own xlabel first
+
+
+def test_heldout_statistics_pair_each_layout_and_count_only_the_held_out_ones():
+    """Three held-out layouts (differences 30, 10, -5) and a suite scenario named like a layout
+    (``layout1``, which must not count): mean 35/3, its interval t_{0.975,2} s / sqrt(3), 2 wins."""
+    from scipy import stats
+
+    from ris_torchrl.report.heldout import layout_statistics
+
+    def row(name, held_out, policy, greedy):
+        return {"scenario": name, "held_out_layout": held_out, "policy_return_mean": policy,
+                "greedy_return_mean": greedy, "difference_mean": policy - greedy}  # fmt: skip
+
+    rows = [
+        row("layout1000", True, -100, -130),
+        row("layout1001", True, -200, -210),
+        row("layout1002", True, -305, -300),
+    ]
+    rows.append(row("layout1", False, 0, -1000))
+    result = layout_statistics(rows)
+    differences = [30.0, 10.0, -5.0]
+    assert result["layouts"] == 3 and result["wins"] == 2
+    assert result["difference_mean"] == pytest.approx(35 / 3)
+    std = math.sqrt(sum((d - 35 / 3) ** 2 for d in differences) / 2)
+    assert result["difference_ci95"] == pytest.approx(4.302653 * std / math.sqrt(3), rel=1e-5)
+    assert result["p_value"] == pytest.approx(stats.ttest_1samp(differences, 0.0).pvalue)
+    assert result["policy_return"] == pytest.approx(-605 / 3) and result["greedy_return"] == pytest.approx(-640 / 3)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from ..scenarios import TEST_NAME, test_set, with_overrides
+from ..scenarios import TEST_NAME, held_out_layouts, test_set, with_overrides
 from .runs import Run
 from .stats import summarize
 from .tables import _cell, _markdown
@@ -30,7 +30,7 @@ def heldout_rows(runs: list[Run]) -> list[dict]:
     tested = [run for run in runs if (run.directory / TEST_NAME).is_file()]
     if not tested:
         return []
-    scenarios = test_set(tested[0].config)
+    scenarios, held_out = test_set(tested[0].config), held_out_layouts(tested[0].config)
     results = [json.loads((run.directory / TEST_NAME).read_text()) for run in tested]
     others = [run for run in runs if run not in tested]
     rows = []
@@ -38,7 +38,7 @@ def heldout_rows(runs: list[Run]) -> list[dict]:
         found = [result[name] for result in results if name in result]
         env = _env(with_overrides(tested[0].config, overrides))
         specialists = [run.summary["return"] for run in others if _env(run.config) == env]
-        row = {"scenario": name, "n": len(found)}
+        row = {"scenario": name, "held_out_layout": name in held_out, "n": len(found)}
         for who in ("policy", "greedy"):
             for key in ("return", "aoi", "energy_per_slot"):
                 stats = summarize([entry[who][key] for entry in found])
@@ -52,12 +52,12 @@ def heldout_rows(runs: list[Run]) -> list[dict]:
 
 
 def layout_statistics(rows: list[dict]) -> dict:
-    """Over the held-out layouts (scenarios ``layout<seed>`` from ``test.first_layout``): the
-    mean returns, the paired difference of the per-layout means (95 % CI over layouts, Student t)
-    with its two-sided p-value, and the layouts where the policy's mean beats Greedy's."""
+    """Over the held-out layouts (`ris_torchrl.scenarios.held_out_layouts`): the mean returns,
+    the paired difference of the per-layout means (95 % CI over layouts, Student t) with its
+    two-sided p-value, and the layouts where the policy's mean beats Greedy's."""
     from scipy import stats
 
-    layouts = [row for row in rows if row["scenario"].startswith("layout") and row["scenario"][6:].isdigit()]
+    layouts = [row for row in rows if row["held_out_layout"]]
     differences = [row["difference_mean"] for row in layouts]
     paired = summarize(differences)
     p = float(stats.ttest_1samp(differences, 0.0).pvalue) if len(differences) > 1 else math.nan
