@@ -1,4 +1,5 @@
-"""TensorDict modules of P-DQN, MP-DQN and P-DDPG for hybrid (discrete + parameter) actions."""
+"""TensorDict modules of P-DQN, MP-DQN and P-DDPG for hybrid (discrete + parameter) actions; hybrid PPO's
+in ``modules.ppo``, the attention networks over the devices in ``modules.attention``."""
 
 from .exploration import HybridEGreedyModule
 from .factory import PDDPGModules, PDQNModules, make_pddpg_modules, make_pdqn_modules

@@ -7,9 +7,9 @@ index or to where the devices lie, so a policy trained on random layouts can run
 never saw, with another device count. A shared linear embedding, self-attention layers (torch's
 ``TransformerEncoder``) and a pointer-style head give one logit per token, as in the attention
 model of Kool, van Hoof and Welling (ICLR 2019) without its autoregressive decoder (one decision
-per slot). The value is read from the mean of its own embedded tokens (`PooledValue`). Permuting the devices
-permutes the logits (and the parameter blocks) and leaves the value unchanged; the parameters'
-shapes do not depend on N.
+per slot). The value is read from the mean of its own embedded tokens (`PooledValue`). Permuting
+the devices permutes the logits (and the parameter blocks) and leaves the value unchanged; the
+parameters' shapes do not depend on N.
 """
 
 from __future__ import annotations
