@@ -196,11 +196,11 @@ class TrainingRun:
     def finish_training(self, state: dict, make_policy: PolicyFactory) -> dict:
         """The last checkpoint, then the final evaluation of the returned policy; writes the run's files."""
         self.save(self.trainer.generations, state)
-        summary, rollout, env = self.evaluate(make_policy(self.returned(state["current"])), self.trainer.eval_seed)
+        policy = make_policy(self.returned(state["current"]))
+        summary, rollout, env = self.evaluate(policy, self.trainer.eval_seed)
         summary["selected_generation"] = self.selected["generation"]
         levels = reference_levels(self.cfg)
         if self.cfg.get("test"):  # the experiment's held-out test set (ris_torchrl.scenarios)
-            policy = make_policy(self.returned(state["current"]))
             evaluate_test_set(self.cfg, policy, reference_levels, self.dir)
         return finish(self.dir, self.algo.name, summary, rollout, env, self.history, levels)
 

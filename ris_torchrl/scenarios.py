@@ -23,6 +23,7 @@ from .evaluation import evaluate
 
 EVAL_SETTINGS = ("trainer.eval_seed", "trainer.eval_episodes")  # besides env.* and scenario=
 SCENARIOS = Path(conf.__file__).parent / "scenario"
+SCENARIO_NAMES = sorted(path.stem for path in SCENARIOS.glob("*.yaml"))  # the files of conf/scenario
 TEST_NAME = "test.json"  # a run's results on its experiment's test set
 TESTED = ("aoi", "energy_per_slot", "return")
 
@@ -39,11 +40,9 @@ def with_overrides(cfg: DictConfig, overrides: list[str]) -> DictConfig:
         if not equals:
             raise ValueError(f"override {override!r} is invalid: allowed key=value")
         if key == "scenario":
-            file = SCENARIOS / f"{value}.yaml"
-            if not file.is_file():
-                names = ", ".join(sorted(path.stem for path in SCENARIOS.glob("*.yaml")))
-                raise ValueError(f"scenario={value!r} is invalid: allowed one of {names}")
-            cfg = OmegaConf.merge(cfg, OmegaConf.load(file))
+            if value not in SCENARIO_NAMES:
+                raise ValueError(f"scenario={value!r} is invalid: allowed one of {', '.join(SCENARIO_NAMES)}")
+            cfg = OmegaConf.merge(cfg, OmegaConf.load(SCENARIOS / f"{value}.yaml"))
         elif (key.startswith("env.") and key[4:] in fields) or key in EVAL_SETTINGS:
             cfg = OmegaConf.merge(cfg, OmegaConf.from_dotlist([f"{key}={value}"]))
         else:

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
@@ -14,6 +13,7 @@ from omegaconf import DictConfig, OmegaConf
 from .envs.config import PHASE_CONTROLLERS
 from .policies.heuristics import GREEDY_SCHEDULES
 from .policies.rollout import ROLLOUT_SCORES
+from .scenarios import SCENARIO_NAMES
 
 
 def _number(value: Any) -> bool:
@@ -133,7 +133,6 @@ PPO = {
     "reward_scale": LEARNER["reward_scale"],
     "aoi_shaping": LEARNER["aoi_shaping"],
 }
-SCENARIO_NAMES = sorted(path.stem for path in (Path(__file__).parent / "conf" / "scenario").glob("*.yaml"))
 TEST = {  # an experiment's held-out test set (ris_torchrl.scenarios.test_set)
     "layouts": (integer(0, 10**4), "an integer in [0, 10^4]"),
     "first_layout": SEED,

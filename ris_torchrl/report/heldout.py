@@ -32,12 +32,12 @@ def heldout_rows(runs: list[Run]) -> list[dict]:
         return []
     scenarios, held_out = test_set(tested[0].config), held_out_layouts(tested[0].config)
     results = [json.loads((run.directory / TEST_NAME).read_text()) for run in tested]
-    others = [run for run in runs if run not in tested]
+    others = [(_env(run.config), run.summary["return"]) for run in runs if run not in tested]
     rows = []
     for name, overrides in scenarios.items():
         found = [result[name] for result in results if name in result]
         env = _env(with_overrides(tested[0].config, overrides))
-        specialists = [run.summary["return"] for run in others if _env(run.config) == env]
+        specialists = [value for other, value in others if other == env]
         row = {"scenario": name, "held_out_layout": name in held_out, "n": len(found)}
         for who in ("policy", "greedy"):
             for key in ("return", "aoi", "energy_per_slot"):
