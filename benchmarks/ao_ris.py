@@ -5,7 +5,7 @@
 
 M = 64 elements, b = 2 bits, 5 sweeps at most, channels c_m ~ CN(0, 1) and h0 ~ CN(0, 0.25).
 Columns: the plain ascent on torch tensors (every receiver, every element, every sweep, until no
-receiver changes: the implementation the speed issue measured) and `ao_phases` as shipped
+receiver changes: the straightforward implementation) and `ao_phases` as shipped
 (receivers at a fixed point leave; the sweeps on NumPy views on the CPU). Both give the same
 levels (checked here).
 """

@@ -7,7 +7,7 @@ Both sides take the same step: sample a batch of 128 transitions, the TD(0) valu
 target networks, the actor loss -sum_k Q through the critic, one Adam step per network,
 gradient clipping, Polyak targets. The library side samples from the PER buffer and writes
 the priorities (its update alone is timed too); the plain side draws uniform indices and is
-written here without TensorDict or TorchRL (the bar of the speed issue).
+written here without TensorDict or TorchRL (the reference the library's update is held to).
 """
 
 from __future__ import annotations

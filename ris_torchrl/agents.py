@@ -19,15 +19,9 @@ HEURISTICS = {"random": RandomPolicy, "fixed": FixedPolicy, "greedy": GreedyPoli
 
 
 def heuristic_policy(algo: DictConfig, seed: int):
-    """``env -> policy`` of a non-learning method, with its options from ``algo``."""
-    options = {}
-    if algo.name == "random":
-        options = {"seed": seed}
-    elif algo.name == "greedy":
-        options = {"ris_waypoint": algo.ris_waypoint, "schedule": algo.schedule}
-    elif algo.name == "rollout":
-        options = {"horizon": algo.horizon, "samples": algo.samples, "score": algo.score, "seed": seed}
-    return lambda env: HEURISTICS[algo.name](env, **options)
+    """``env -> policy`` of a non-learning method (``algo.name``), its options read by the policy
+    class itself (``from_config``)."""
+    return HEURISTICS[algo.name].from_config(algo, seed)
 
 
 @dataclass

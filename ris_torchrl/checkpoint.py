@@ -12,6 +12,7 @@ import fcntl
 import os
 import tempfile
 from collections.abc import Iterator
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import torch
@@ -22,6 +23,41 @@ CHECKPOINT_NAME = "checkpoint.pt"
 CONFIG_NAME = "config.yaml"
 LOCK_NAME = ".lock"
 CHECKPOINT_KEYS = ("generation", "history", "agent", "best_actor", "best_critic", "selection")
+
+
+@dataclass
+class RunState:
+    """A run's own state, beside its method's: the generations done, the metrics rows, and the
+    selected (returned) policy: its parameters, validation return and generation. One
+    checkpoint holds it with the method's `state_dict` entries and the process RNGs."""
+
+    generation: int = 0
+    history: list[dict] = field(default_factory=list)
+    selected_params: dict[str, TensorDict] | None = None
+    selected_return: float = float("-inf")
+    selected_generation: int = 0
+
+    def returned(self, current: dict[str, TensorDict]) -> dict[str, TensorDict]:
+        """The parameters the run returns: the best on validation so far, else ``current``."""
+        return self.selected_params if self.selected_params is not None else current
+
+    def save(self, file: str | Path, generation: int, method_state: dict, current: dict[str, TensorDict]) -> None:
+        """Write the checkpoint of ``generation`` atomically: ``method_state``'s entries, this
+        state (``current`` standing in for the returned policy until one is selected), the RNGs."""
+        from torchrl.checkpoint import GlobalRNGState
+
+        returned = self.returned(current)
+        selection = {"val_return": self.selected_return, "generation": self.selected_generation}
+        save_atomic({**method_state, "generation": generation, "history": self.history,
+                     "best_actor": returned["actor"].to_dict(), "best_critic": returned["critic"].to_dict(),
+                     "selection": selection, "global_rng": GlobalRNGState().state_dict()}, file)  # fmt: skip
+
+    @classmethod
+    def from_checkpoint(cls, state: dict) -> RunState:
+        """The run's state in a loaded checkpoint (`load`)."""
+        params = {name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")}
+        selection = state["selection"]
+        return cls(state["generation"], state["history"], params, selection["val_return"], selection["generation"])
 
 
 class RunFileError(ValueError):

@@ -4,16 +4,14 @@ One `TrainingRun` per run directory: it writes the config, seeds the process, ke
 (``metrics.csv`` and the TorchRL logger), shows the progress bar, evaluates the current policy on
 validation and evaluation episodes and keeps the best on validation (the policy the run returns),
 writes atomic checkpoints (on a schedule, on Ctrl-C, at the end), restores them for ``resume=``,
-stops a diverged run, and writes the final summary and plots. The loops in ``ris_torchrl.loops``
-only build their parts, collect and update.
+stops a diverged run, and has the run's files written at the end (`ris_torchrl.run_files`).
+`TrainingRun.train` runs any `ris_torchrl.method.LearningMethod`; the methods in
+``ris_torchrl.loops`` only build their parts, collect and update.
 """
 
 from __future__ import annotations
 
 import contextlib
-import csv
-import io
-import json
 import math
 import random
 import signal
@@ -30,20 +28,16 @@ from torchrl.checkpoint import GlobalRNGState
 from torchrl.record.loggers import get_logger
 from tqdm import tqdm
 
-from . import checkpoint, conf
-from .agents import heuristic_policy
+from . import checkpoint
 from .envs import SystemConfig
-from .evaluation import evaluate, save_trajectory
-from .plotting import plot_curves
-from .report.words import METHOD_NAMES
+from .evaluation import evaluate
+from .method import LearningMethod
+from .run_files import REPORTED, finish, reference_levels, write_metrics
 from .scenarios import evaluate_test_set
 from .settings import check_settings
 
 # ``params -> (env -> policy)``: the deterministic policy of a set of trained parameters
 PolicyFactory = Callable[[dict[str, TensorDict]], Callable]
-REPORTED = ("aoi", "energy_per_slot", "upload_rate", "return")
-SUMMARY_NAME = "summary.json"  # written last: a run directory that holds it is finished
-REFERENCES_NAME = "references.json"  # the levels of trainer.references on the run's scenario
 
 
 class TrainingDiverged(RuntimeError):
@@ -67,21 +61,18 @@ class TrainingRun:
         random.seed(cfg.seed)  # every process RNG, though the run draws from its own generators
         np.random.seed(cfg.seed)
         torch.manual_seed(cfg.seed)
-        self.start, self.history = 0, []
-        self.selected = {"params": None, "val_return": float("-inf"), "generation": 0}
+        self.state = checkpoint.RunState()  # generations done, metrics rows, the selected policy
         self.saved_generation = None  # the generation of the checkpoint on disk
         self.progress = self.logger = None
 
     # --- resume ------------------------------------------------------------------------------
     def resume(self) -> dict | None:
-        """The checkpoint of ``resume=`` (history and selection restored here), or None for a new run."""
+        """The checkpoint of ``resume=`` (the run's `checkpoint.RunState` restored here), or None for a new run."""
         if not self.cfg.resume:
             return None
         state = checkpoint.load(self.cfg.resume)
-        self.start, self.history = state["generation"], state["history"]
-        self.saved_generation = self.start
-        params = {"actor": state["best_actor"], "critic": state["best_critic"]}
-        self.selected = {**state["selection"], "params": {k: TensorDict(v, batch_size=[]) for k, v in params.items()}}
+        self.state = checkpoint.RunState.from_checkpoint(state)
+        self.saved_generation = self.state.generation
         with self.restoring():
             GlobalRNGState().load_state_dict(state["global_rng"])
         return state
@@ -106,11 +97,16 @@ class TrainingRun:
         interrupted = install_interrupt_flag()
         total = self.trainer.generations
         self.progress = tqdm(
-            initial=self.start, total=total, disable=not self.trainer.progress, desc=self.algo.name, dynamic_ncols=True
+            initial=self.state.generation,
+            total=total,
+            disable=not self.trainer.progress,
+            desc=self.algo.name,
+            dynamic_ncols=True,
         )
         try:
-            for generation in range(self.start + 1, total + 1):
+            for generation in range(self.state.generation + 1, total + 1):
                 yield generation
+                self.state.generation = generation
                 self.progress.update(1)
                 if generation % self.trainer.checkpoint_every == 0 or interrupted.is_set():
                     self.save(generation, state())
@@ -139,15 +135,16 @@ class TrainingRun:
         summary, _, _ = evaluate(policy, self.system, trainer.eval_episodes, trainer.eval_seed, self.cfg.device)
         row["val_return"] = validation["return"]
         row.update({f"eval_{k}": summary[k] for k in REPORTED})
-        if validation["return"] > self.selected["val_return"]:
-            self.selected = {"params": params, "val_return": validation["return"], "generation": generation}
+        if validation["return"] > self.state.selected_return:
+            self.state.selected_params, self.state.selected_return = params, validation["return"]
+            self.state.selected_generation = generation
 
     def record(self, row: dict, **postfix: str) -> None:
         """Append a generation's row to the history, the logger, metrics.csv and the progress bar."""
-        self.history.append(row)
+        self.state.history.append(row)
         self.logger.log_metrics(row, step=row["generation"])
         self.progress.set_postfix(**postfix)
-        write_metrics(self.dir, self.history)
+        write_metrics(self.dir, self.state.history)
 
     def check_finite(self, losses: dict[str, float], parameters: Iterable[torch.Tensor], generation: int) -> None:
         """Raise `TrainingDiverged` naming the generation and the loss (or the parameters) that
@@ -168,41 +165,46 @@ class TrainingRun:
         """`ris_torchrl.evaluation.evaluate` on ``trainer.eval_episodes`` episodes of env seed ``seed``."""
         return evaluate(make_policy, self.system, self.trainer.eval_episodes, seed, self.cfg.device)
 
-    # --- checkpoint and end ------------------------------------------------------------------
-    def returned(self, current: dict) -> dict:
-        """The parameters the run returns: the best on validation so far, else ``current``."""
-        return self.selected["params"] if self.selected["params"] is not None else current
+    def train(self, method: LearningMethod) -> dict:
+        """Train ``method`` for the generations left: its checkpoint state restored on
+        ``resume=``, then per generation its training step, the divergence guard, evaluation and
+        selection (`evaluation_due`), the row recorded; the final checkpoint and files."""
+        resumed = self.resume()
+        if resumed is not None:
+            with self.restoring():
+                method.load_state_dict(resumed)
 
+        def method_state() -> dict:
+            return {"current": method.current(), **method.state_dict()}
+
+        for generation in self.generations(method_state):
+            row, losses = method.train_generation(generation)
+            self.check_finite(losses, method.parameters(), generation)
+            if self.evaluation_due(generation):
+                self.evaluate_and_select(row, generation, method.make_policy, method.current())
+            self.record(row, **method.progress(row))
+        return self.finish_training(method_state(), method.make_policy)
+
+    # --- checkpoint and end ------------------------------------------------------------------
     def save(self, generation: int, state: dict) -> None:
-        """Write the checkpoint atomically: the loop's ``state`` (its ``"current"`` parameters
-        stand in for the returned policy until one is selected) with the history, the selection
-        and the process RNGs."""
+        """Write the checkpoint of ``generation`` atomically: the method's ``state`` entries (its
+        ``"current"`` parameters stand in for the returned policy until one is selected) with
+        the run's `checkpoint.RunState` and the process RNGs."""
         state = dict(state)
-        returned = self.returned(state.pop("current"))
-        checkpoint.save_atomic(
-            {
-                **state,
-                "generation": generation,
-                "history": self.history,
-                "best_actor": returned["actor"].to_dict(),
-                "best_critic": returned["critic"].to_dict(),
-                "selection": {"val_return": self.selected["val_return"], "generation": self.selected["generation"]},
-                "global_rng": GlobalRNGState().state_dict(),  # Python, NumPy and torch
-            },
-            self.dir / checkpoint.CHECKPOINT_NAME,
-        )
+        current = state.pop("current")
+        self.state.save(self.dir / checkpoint.CHECKPOINT_NAME, generation, state, current)
         self.saved_generation = generation
 
     def finish_training(self, state: dict, make_policy: PolicyFactory) -> dict:
         """The last checkpoint, then the final evaluation of the returned policy; writes the run's files."""
         self.save(self.trainer.generations, state)
-        policy = make_policy(self.returned(state["current"]))
+        policy = make_policy(self.state.returned(state["current"]))
         summary, rollout, env = self.evaluate(policy, self.trainer.eval_seed)
-        summary["selected_generation"] = self.selected["generation"]
+        summary["selected_generation"] = self.state.selected_generation
         levels = reference_levels(self.cfg)
         if self.cfg.get("test"):  # the experiment's held-out test set (ris_torchrl.scenarios)
             evaluate_test_set(self.cfg, policy, reference_levels, self.dir)
-        return finish(self.dir, self.algo.name, summary, rollout, env, self.history, levels)
+        return finish(self.dir, self.algo.name, summary, rollout, env, self.state.history, levels)
 
     def evaluate_only(self, make_policy: Callable) -> dict:
         """A method that does not learn: evaluate ``make_policy`` (``env -> policy``) and write the run's files."""
@@ -227,64 +229,6 @@ def install_interrupt_flag() -> threading.Event:
 
     signal.signal(signal.SIGINT, handler)
     return flag
-
-
-def reference_levels(cfg: DictConfig) -> dict[str, dict[str, float]]:
-    """What ``ris-train algo=<name>`` reports on the run's scenario and evaluation episodes, for
-    each name of ``trainer.references`` (Greedy and Random by default; about a second each on the
-    default scenario): the heuristic as ``conf/algo/<name>.yaml`` defines it, its env settings
-    (Random's random phases, Greedy's AO-RIS) on top of the run's env."""
-    levels = {}
-    for name in cfg.trainer.references:
-        preset = OmegaConf.load(Path(conf.__file__).parent / "algo" / f"{name}.yaml")
-        system = SystemConfig.from_config(OmegaConf.merge(cfg.env, preset.get("env", {})))
-        episodes, seed = cfg.trainer.eval_episodes, cfg.trainer.eval_seed
-        summary, _, _ = evaluate(heuristic_policy(preset.algo, cfg.seed), system, episodes, seed, cfg.device)
-        levels[name] = {key: summary[key] for key in REPORTED}
-    return levels
-
-
-def read_levels(run_dir: Path) -> dict[str, dict[str, float]]:
-    """The reference levels a run wrote (references.json), empty if it has none."""
-    file = Path(run_dir) / REFERENCES_NAME
-    return json.loads(file.read_text()) if file.is_file() else {}
-
-
-def finish(
-    run_dir: Path, name: str, summary: dict, rollout, env, history: list[dict], levels: dict | None = None
-) -> dict:
-    """Write metrics.csv, the plots (with the reference ``levels`` dashed, written to
-    references.json) and, last, summary.json of a finished run."""
-    summary = {"algo": name, **summary}
-    run_dir.mkdir(parents=True, exist_ok=True)
-    write_metrics(run_dir, history)
-    save_trajectory(rollout, env, run_dir / "trajectory.png", title=f"{name}: evaluation episode 0")
-    if levels:
-        checkpoint.write_text_atomic(run_dir / REFERENCES_NAME, json.dumps(levels, indent=2))
-    evaluated = [row for row in history if "eval_aoi" in row]
-    panels = {
-        "return": "evaluation return",
-        "aoi": "evaluation average AoI",
-        "energy_per_slot": "evaluation UAV energy per slot (J)",
-    }
-    plot_curves(
-        [row["generation"] for row in evaluated],
-        {label: [row[f"eval_{key}"] for row in evaluated] for key, label in panels.items()},
-        run_dir / "convergence.png",
-        levels={METHOD_NAMES[ref]: [values[key] for key in panels] for ref, values in (levels or {}).items()},
-    )
-    checkpoint.write_text_atomic(run_dir / SUMMARY_NAME, json.dumps(summary, indent=2))
-    return summary
-
-
-def write_metrics(run_dir: Path, history: list[dict]) -> None:
-    """Rewrite metrics.csv from the whole history (columns: the union of the rows' keys)."""
-    columns = list(dict.fromkeys(key for row in history for key in row))
-    text = io.StringIO()
-    writer = csv.DictWriter(text, columns)
-    writer.writeheader()
-    writer.writerows(history)
-    checkpoint.write_text_atomic(run_dir / "metrics.csv", text.getvalue())
 
 
 def make_logger(cfg: DictConfig, run_dir: Path):

@@ -1,6 +1,7 @@
-"""The one learning step of every learner: store transitions, then gradient steps of a TorchRL
-loss from a replay buffer (Eqs. 31-37). ``ris-train``, the tutorials, the tests and the
-benchmarks all learn through `Learner`."""
+"""The one learning step of the off-policy learners (P-DQN, MP-DQN, P-DDPG, DQN): store
+transitions, then gradient steps of a TorchRL loss from a replay buffer (Eqs. 31-37).
+``ris-train``, the tutorials, the tests and the benchmarks all learn through `Learner`; hybrid
+PPO's step is `ris_torchrl.loops.onpolicy.ppo_update`."""
 
 from __future__ import annotations
 

@@ -78,7 +78,7 @@ def evaluate_test_set(
 ) -> dict:
     """Evaluate ``make_policy`` (``env -> policy``) on every scenario of `test_set` with the run's
     protocol (``trainer.eval_episodes`` of ``trainer.eval_seed``), beside ``levels(scenario)``
-    (the reference methods' levels there, `ris_torchrl.harness.reference_levels`); writes
+    (the reference methods' levels there, `ris_torchrl.run_files.reference_levels`); writes
     ``test.json`` (scenario -> {"policy": ..., "greedy": ..., ...}, each with `TESTED`) and returns it."""
     results = {}
     for name, overrides in test_set(cfg).items():

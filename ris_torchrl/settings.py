@@ -118,6 +118,7 @@ PPO = {
     "heads": (integer(1, 64), "an integer in [1, 64] that divides algo.embed_dim"),
     "attention_layers": (integer(1, 16), "an integer in [1, 16]"),
     "value_dim": (integer(1, 4096), "an integer in [1, 4096]"),
+    "value_layers": (integer(1, 8), "an integer in [1, 8]"),
     "init_std": (number(0, BIG, low_open=True), f"a number in (0, {BIG:g}]"),
     "lr": (number(0, BIG), f"a number in [0, {BIG:g}] (0: the policy stays at its initialisation)"),
     "anneal_lr": (boolean, "true or false"),

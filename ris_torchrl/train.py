@@ -1,4 +1,5 @@
-"""``ris-train``: train one method on the RIS-UAV system, from config to results, top to bottom.
+"""``ris-train`` and ``ris-eval``: train one method on the RIS-UAV system from its config (the loop
+of ``algo.kind`` inside a run harness), and evaluate a trained policy on any scenario.
 
     ris-train algo=ipdqn                 # the paper's AO-IPDQN
     ris-train algo=pdqn trainer=smoke    # the whole pipeline in seconds
@@ -10,7 +11,6 @@ The run directory receives ``config.yaml``, ``metrics.csv`` (one row per generat
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
@@ -25,11 +25,13 @@ from tensordict import TensorDict
 
 from . import checkpoint, conf
 from .agents import heuristic_policy
+from .cli import eval_parser
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate
-from .harness import REPORTED, SUMMARY_NAME, TrainingDiverged, TrainingRun, finish, read_levels, reference_levels
-from .loops import LOOPS, POLICY_FACTORIES
+from .harness import TrainingDiverged, TrainingRun
+from .loops import METHODS, POLICY_FACTORIES
 from .report.words import METHOD_NAMES
+from .run_files import REPORTED, SUMMARY_NAME, finish, read_levels, reference_levels
 from .scenarios import with_overrides
 from .settings import check_settings
 
@@ -41,7 +43,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     run = TrainingRun(cfg, run_dir)
     if cfg.algo.kind == "heuristic":
         return run.evaluate_only(heuristic_policy(cfg.algo, cfg.seed))
-    return LOOPS[cfg.algo.kind](run)
+    return run.train(METHODS[cfg.algo.kind](run))
 
 
 def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
@@ -197,25 +199,7 @@ def trained_policy(state: dict, cfg: DictConfig):
 def eval_main(argv: list[str] | None = None) -> None:
     """``ris-eval <run dir or checkpoint> [key=value ...]``: evaluate a trained policy with the
     run's protocol, on its own scenario or on another one, beside Greedy and Random on that scenario."""
-    parser = argparse.ArgumentParser(
-        prog="ris-eval",
-        description="Evaluate a trained policy with its run's protocol, on the run's scenario or another one, "
-        "beside Greedy and Random on that scenario.",
-        epilog="examples:\n"
-        "  ris-eval runs/generalist/<date>_<time>                     the run's own scenario\n"
-        "  ris-eval RUN env.resample_layout=false env.layout_seed=3   one fixed layout\n"
-        "  ris-eval RUN env.n_devices=15 scenario=two_ris             15 devices, two RISs\n"
-        "writes summary.json (and references.json, trajectory.png, convergence.png) into RUN/eval, or\n"
-        "RUN/eval/<overrides> for another scenario (or --out).",
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    parser.add_argument("path", help="a run directory or its checkpoint.pt")
-    parser.add_argument(
-        "overrides", nargs="*", help="env.<field>=<value>, scenario=<name>, trainer.eval_seed=, trainer.eval_episodes="
-    )
-    parser.add_argument("--episodes", type=int, default=None, help="evaluation episodes (default: the run's)")
-    parser.add_argument("--out", type=Path, default=None, help="where to write (default: RUN/eval[/<overrides>])")
-    args = parser.parse_args(argv)
+    args = eval_parser().parse_args(argv)
     matplotlib.use("Agg")  # files only, no display
     try:
         state = checkpoint.load(args.path)

@@ -13,7 +13,7 @@ import ris_torchrl.train as ris_train
 from ris_torchrl import RISUAVEnv, SystemConfig
 from ris_torchrl.agents import build_agent, make_population
 from ris_torchrl.collectors import EvolutionaryCollector, Population
-from ris_torchrl.loops import learning_reward
+from ris_torchrl.objectives import learning_reward
 from ris_torchrl.replay import make_replay_buffer
 
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="needs a CUDA device")

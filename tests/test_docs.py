@@ -7,11 +7,13 @@ the scripts here keeps the code shown in the docs working.
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
 import re
 import runpy
+import shlex
 import shutil
 import subprocess
 import sys
@@ -19,6 +21,7 @@ from pathlib import Path
 
 import pytest
 import torch
+import yaml
 from omegaconf import OmegaConf
 
 ROOT = Path(__file__).parents[1]
@@ -38,6 +41,7 @@ def load(name: str) -> dict:
     return runpy.run_path(str(TUTORIALS / name))
 
 
+@pytest.mark.e2e  # the whole site (about 6 s)
 def test_mkdocs_build_strict(tmp_path):
     pytest.importorskip("mkdocs", reason="mkdocs is not installed (pip install -e '.[docs]')")
     result = subprocess.run(
@@ -152,3 +156,80 @@ def test_reproduce(tmp_path):
     assert result["figures"] == ["bars.png"]
     assert "4 of 4 runs finished" in result["table"]
     assert (result["report"] / "bars.pdf").is_file()
+
+
+def test_readme_table_is_the_beat_greedy_report():
+    """Each row of the README's results table is its method's row of the committed
+    ``+experiment=beat_greedy`` report (docs/results/beat_greedy/results.csv), value for value,
+    and the table has every method of that experiment."""
+    from ris_torchrl.report.tables import SUMMARY_COLUMNS, _cell
+
+    report = {row["algo.name"]: row for row in csv.DictReader((ROOT / "docs/results/beat_greedy/results.csv").open())}
+    section = (ROOT / "README.md").read_text().split("## Results")[1].split("## ")[0]
+    rows = [line for line in section.splitlines() if line.startswith("| ") and "`" in line]
+    shown = {}
+    for line in rows:
+        cells = [cell.strip().strip("*") for cell in line.strip("|").split("|")]
+        algo = re.search(r"`(\w+)", cells[0]).group(1)
+        expected = report[algo]
+        assert cells[1] == expected["n"], algo
+        for cell, metric in zip(cells[2:], ("aoi", "energy_per_slot", "return"), strict=True):
+            digits = SUMMARY_COLUMNS[metric][1]
+            assert cell == _cell(float(expected[f"{metric}_mean"]), float(expected[f"{metric}_ci95"]), digits), algo
+        shown[algo] = line
+    experiment = yaml.safe_load((ROOT / "ris_torchrl/conf/experiment/beat_greedy.yaml").read_text())
+    assert sorted(shown) == sorted(report) == sorted(experiment["hydra"]["sweeper"]["params"]["algo"].split(","))
+
+
+def page_commands(page: str) -> list[str]:
+    """The shell commands of a page's bash blocks, one per line: comments and optional
+    ``[...]`` parts dropped, a chain ``a && b`` reduced to its last command (the install steps)."""
+    commands = []
+    for block in re.findall(r"```bash\n(.*?)```", page, re.S):
+        for line in block.splitlines():
+            line = re.sub(r"\s+#.*$", "", line)
+            line = re.sub(r"\s*\[[^\]]*\]", "", line).split("&&")[-1].strip()
+            if line:
+                commands.append(line)
+    return commands
+
+
+@pytest.mark.e2e  # about 25 ris-train runs on the smoke budget, 2-3 minutes
+def test_getting_started_commands_run(tmp_path):
+    """Every command of the getting-started page runs as written (exit 0), on the smoke budget:
+    ``ris-train`` with ``trainer=smoke`` (an experiment as its smoke variant, ``smoke/<name>``),
+    into a temporary directory; each ``<date>_<time>`` placeholder is the run or sweep an earlier
+    command made (the generalist that ``ris-eval`` takes is trained first; the test suite's own
+    command is left out)."""
+    bin_dir, env = Path(sys.executable).parent, {**os.environ, "OMP_NUM_THREADS": "1"}
+
+    def run(words: list[str]) -> None:
+        done = subprocess.run(words, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900)
+        assert done.returncode == 0, f"{' '.join(words)}\n{done.stdout[-2000:]}\n{done.stderr[-3000:]}"
+
+    generalist = tmp_path / "generalist"
+    run([str(bin_dir / "ris-train"), "algo=generalist", "trainer=smoke", f"hydra.run.dir={generalist}"])
+    places = {"runs/generalist/<date>_<time>": generalist}
+    shutil.copytree(ROOT / "docs/results/zmin", tmp_path / "docs/results/zmin")  # --redraw writes there
+    commands = page_commands((ROOT / "docs/getting-started.md").read_text())
+    assert any(command.startswith("ris-eval") for command in commands)
+    for i, command in enumerate(commands):
+        for placeholder, path in places.items():
+            command = command.replace(placeholder, str(path))
+        words = shlex.split(command)
+        tool = Path(words[0]).name
+        if tool == "python":
+            continue  # the test suite itself
+        words[0] = str(bin_dir / tool)
+        if tool == "ris-train" and "-m" in words:
+            experiment = next((w.split("=")[1] for w in words if w.startswith("+experiment=")), None)
+            words = [f"+experiment=smoke/{experiment}" if w.startswith("+experiment=") else w for w in words]
+            words += [f"hydra.sweep.dir={tmp_path / f'sweep{i}'}"] + ([] if experiment else ["trainer=smoke"])
+            if experiment:
+                places[f"multirun/{experiment}/<date>_<time>"] = tmp_path / f"sweep{i}"
+        elif tool == "ris-train" and not any(w.startswith("resume=") for w in words):
+            words += ["trainer=smoke", f"hydra.run.dir={tmp_path / f'run{i}'}"]
+            algo = next(w.split("=")[1] for w in words if w.startswith("algo="))
+            places[f"runs/{algo}/<date>_<time>"] = tmp_path / f"run{i}"
+        run(words)
+    assert "runs/ipdqn/<date>_<time>" in places and "multirun/zmin/<date>_<time>" in places

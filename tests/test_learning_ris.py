@@ -7,7 +7,7 @@ import pytest
 from hydra import compose, initialize_config_module
 
 import ris_torchrl.train as ris_train
-from ris_torchrl.loops import learning_reward
+from ris_torchrl.objectives import learning_reward
 
 # 4 devices in 160 m x 160 m, 48 slots, exact phases (fast); a small network and population
 SCENARIO = [
@@ -38,6 +38,7 @@ def run(tmp_path, algo: str, *overrides: str) -> dict:
     return ris_train.train(cfg, tmp_path / algo)
 
 
+@pytest.mark.e2e  # trains each learner to its target (about 10 s each)
 @pytest.mark.parametrize("algo", ["ipdqn", "dqn"])
 def test_learner_beats_random_by_a_wide_margin(tmp_path, algo):
     random = run(tmp_path, "random", "trainer.eval_episodes=16")

@@ -18,7 +18,7 @@ import ris_torchrl.train as ris_train
 from hybrid_tasks import HybridBandit, ToyHybridGym
 from ris_torchrl import RISUAVEnv, SystemConfig, checkpoint
 from ris_torchrl.envs import HybridGymEnv
-from ris_torchrl.loops import build_hppo
+from ris_torchrl.loops import build_hppo, estimate_advantages
 from ris_torchrl.modules.layout import HybridActionLayout
 from ris_torchrl.modules.ppo import LOG_PROB_KEYS
 
@@ -64,8 +64,8 @@ def test_the_ratio_is_one_before_the_first_gradient_step(action, network):
     algo = hppo_algo(f"algo.action={action}", "algo.greedy_prior=1.0", f"algo.network={network}")
     parts = build_hppo(algo, env)
     batch = collect(env, parts.policy, 48)
+    estimate_advantages(parts, batch)
     with torch.no_grad():
-        parts.loss.value_estimator(batch)
         out = parts.loss(batch.reshape(-1))
     assert out["mean_ratio"].item() == pytest.approx(1.0, abs=1e-5)
     assert out["max_ratio"].item() == pytest.approx(1.0, abs=1e-5)
@@ -81,7 +81,7 @@ def test_hppo_steps_any_hybrid_gym_env():
     low, high = env.action_spec["action", "params"].space.low, env.action_spec["action", "params"].space.high
     assert ((batch["action", "params"] >= low) & (batch["action", "params"] <= high)).all()
     before = TensorDict.from_module(parts.actor).data.clone()
-    parts.loss.value_estimator(batch)
+    estimate_advantages(parts, batch)
     out = parts.loss(batch)
     optimizer = torch.optim.Adam(parts.loss.parameters(), lr=1e-2)
     (out["loss_objective"] + out["loss_critic"] + out["loss_entropy"]).backward()
@@ -104,6 +104,7 @@ RESUMED_RUNS = {
 }
 
 
+@pytest.mark.e2e  # two ris-train runs in process per method
 @pytest.mark.parametrize("algo", RESUMED_RUNS)
 def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypatch, algo):
     """The checkpoint of generation 2 (copied aside during an uninterrupted 4-generation run),
@@ -129,6 +130,7 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypa
     assert summary["return"] == pytest.approx(float(best["eval_return"]))  # the selected policy, re-evaluated
 
 
+@pytest.mark.e2e  # trains hybrid PPO to its target (about 12 s)
 def test_hppo_learns_a_reduced_scenario_far_beyond_random(tmp_path):
     """Three devices in 200 m x 200 m, 24 slots: 25 generations of 64 episodes (about 20 s) take
     hybrid PPO's evaluation return more than half of the way from Random's to Greedy's."""
@@ -147,6 +149,7 @@ def test_hppo_learns_a_reduced_scenario_far_beyond_random(tmp_path):
     assert learned["return"] > random["return"] + 0.5 * (greedy["return"] - random["return"]), (learned, random, greedy)
 
 
+@pytest.mark.e2e  # a ris-train run in process per method
 @pytest.mark.parametrize("algo", ["hppo_candidates", "generalist"])
 def test_with_the_learned_part_off_the_candidates_policy_is_greedy(tmp_path, algo):
     """``algo.lr=0``: the logits stay at the prior, so the deterministic policy takes Greedy's own
@@ -157,3 +160,23 @@ def test_with_the_learned_part_off_the_candidates_policy_is_greedy(tmp_path, alg
     assert {k: learned[k] for k in ("aoi", "energy_per_slot", "return")} == {
         k: greedy[k] for k in ("aoi", "energy_per_slot", "return")
     }
+
+
+def test_the_private_hooks_hybrid_ppo_overrides_are_still_torchrls():
+    """`HybridPPOLoss` overrides ``_get_cur_log_prob`` and ``_get_entropy`` of TorchRL's
+    ``PPOLoss`` (no public route masks both in 0.14): fail loudly when a TorchRL release renames
+    them or changes their arguments (the ratio-1 test above checks that they are called)."""
+    import inspect
+
+    from torchrl.objectives.ppo import PPOLoss
+
+    hooks = {
+        name: list(inspect.signature(getattr(PPOLoss, name)).parameters)
+        for name in ("_get_cur_log_prob", "_get_entropy")
+    }
+    assert hooks == {
+        "_get_cur_log_prob": ["self", "tensordict", "params"],
+        "_get_entropy": ["self", "dist", "adv_shape"],
+    }
+    source = inspect.getsource(PPOLoss)
+    assert "self._get_cur_log_prob(" in source and "self._get_entropy(" in source

@@ -1,5 +1,6 @@
 """ris-report on synthetic sweep directories: grouping, means, 95 % CIs, missing runs, figures."""
 
+import csv
 import json
 import math
 import subprocess
@@ -7,17 +8,18 @@ import sys
 
 import pytest
 import yaml
+from scipy import stats
 
 from ris_torchrl.report import expected_runs, main, report, summarize
 
 AOI = {("b", 0): 10.0, ("b", 1): 14.0, ("a", 0): 30.0, ("a", 1): 33.0, ("a", 2): 39.0}
 
 
-def write_sweep(root, aoi=AOI, incomplete=("b", 2)):
+def write_sweep(root, aoi=AOI, incomplete=("b", 2), **report):
     """A sweep of algo b,a x seed range(3) with the runs of ``aoi`` finished and one started."""
     root.mkdir(parents=True, exist_ok=True)
     multirun = {
-        "report": {"figures": ["bars", "convergence"], "x": "algo.name"},
+        "report": {"figures": ["bars", "convergence"], "x": "algo.name", **report},
         "hydra": {
             "sweeper": {"params": {"algo": "b,a", "seed": "range(3)"}},
             "overrides": {"task": ["+experiment=compare", "trainer.generations=10"]},
@@ -93,6 +95,67 @@ def test_report_combines_sweeps_and_cli(tmp_path, capsys):
     assert "Missing runs" not in (tmp_path / "out" / "results.md").read_text()
     rows = list((tmp_path / "out" / "results.csv").read_text().splitlines())
     assert rows[1].startswith("b,3,12.0,")  # b: seeds 0, 1 (first sweep) and 2 (second)
+
+
+def test_report_writes_each_seed_and_welch_tests_against_the_reference(tmp_path):
+    sweep = write_sweep(tmp_path / "sweep", reference={"algo.name": "b"})
+    summary = sweep / "algo=a,seed=0" / "summary.json"
+    summary.write_text(json.dumps({**json.loads(summary.read_text()), "commit": "abc1234", "date": "2026-12-01"}))
+    report([sweep], tmp_path / "out")
+    seeds = (tmp_path / "out" / "seeds.csv").read_text().splitlines()
+    assert seeds[0] == "algo.name,seed,aoi,energy_per_slot,upload_rate,return,commit,date,directory"
+    assert [row.split(",")[:3] for row in seeds[1:]] == [
+        ["b", "0", "10.0"], ["b", "1", "14.0"], ["a", "0", "30.0"], ["a", "1", "33.0"], ["a", "2", "39.0"]
+    ]  # fmt: skip
+    assert seeds[3].split(",")[6:8] == ["abc1234", "2026-12-01"]
+    assert seeds[1].split(",")[6] == "unknown"  # a run written before summaries named their commit
+    for table in ("results.md", "tests.md", "convergence.md"):  # every table names where its runs come from
+        assert "at commits abc1234, unknown." in (tmp_path / "out" / table).read_text(), table
+    rows = list(csv.DictReader((tmp_path / "out" / "tests.csv").open()))
+    assert {(row["algo.name"], row["metric"]) for row in rows} == {
+        ("a", m) for m in ("aoi", "energy_per_slot", "upload_rate", "return")
+    }
+    aoi = next(row for row in rows if row["metric"] == "aoi")
+    # a (30, 33, 39) against b (10, 14): difference 22, variances of the means 21/3 and 8/2
+    se, df = math.sqrt(7 + 4), (7 + 4) ** 2 / (7**2 / 2 + 4**2 / 1)
+    assert float(aoi["diff"]) == pytest.approx(22.0)
+    assert float(aoi["df"]) == pytest.approx(df)
+    half = float(aoi["high"]) - 22.0
+    assert half == pytest.approx(22.0 - float(aoi["low"]))
+    assert half / se == pytest.approx(3.1824, rel=0.02)  # t_{0.975} at about 3 degrees of freedom, from tables
+    assert float(aoi["p"]) == pytest.approx(stats.ttest_ind([30, 33, 39], [10, 14], equal_var=False).pvalue)
+    assert "| a | aoi | +22.00 |" in (tmp_path / "out" / "tests.md").read_text()
+
+
+def test_report_refuses_a_reference_outside_its_keys(tmp_path):
+    with pytest.raises(ValueError, match="report.reference has 'env.z_min': allowed the report's keys algo.name"):
+        report(
+            [
+                write_sweep(tmp_path / "sweep", reference={"env.z_min": 3}),
+            ],
+            tmp_path / "out",
+        )
+
+
+def test_redraw_draws_the_table_figures_from_results_csv_alone(tmp_path, monkeypatch):
+    """``ris-report --redraw``: a written report's bars drawn again from its results.csv (the runs
+    gone), with the same rows as the report drew them from the runs."""
+    import shutil
+
+    import ris_torchrl.report.figures as figures
+
+    drawn = []
+    bars = figures.bars
+    monkeypatch.setattr(figures, "bars", lambda rows, *args: drawn.append(rows) or bars(rows, *args))
+    sweep = write_sweep(tmp_path / "sweep")
+    report([sweep], tmp_path / "compare")
+    shutil.rmtree(sweep)
+    (tmp_path / "compare" / "bars.png").unlink()
+    main(["--redraw", str(tmp_path / "compare")])  # the experiment named by the directory
+    assert (tmp_path / "compare" / "bars.png").stat().st_size > 0
+    assert drawn[1] == drawn[0]
+    with pytest.raises(SystemExit):
+        main(["--redraw", str(tmp_path / "compare"), "--experiment", "no_such_experiment"])
 
 
 def test_report_names_a_missing_sweep(tmp_path):

@@ -9,9 +9,12 @@ import json
 import pytest
 import torch
 from hydra import compose, initialize_config_module
+from tensordict import TensorDict
 
 import ris_torchrl.train as ris_train
 from ris_torchrl.checkpoint import load
+from ris_torchrl.harness import TrainingRun
+from ris_torchrl.modules.ppo import candidate_action
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 
@@ -40,6 +43,7 @@ def stored_observations(state) -> torch.Tensor:
     return storage["_storage"]["observation"][: storage["_len"]]
 
 
+@pytest.mark.e2e  # two ris-train runs in process
 def test_resume_with_a_larger_budget_continues(tmp_path):
     """The replay buffer grows with the budget and keeps every stored transition (the storage
     of the old capacity used to stay, the writer overwriting its first rows)."""
@@ -53,6 +57,7 @@ def test_resume_with_a_larger_budget_continues(tmp_path):
     assert torch.equal(after[: before.shape[0]], before)
 
 
+@pytest.mark.e2e  # a whole ris-train run through its CLI entry point
 def test_a_run_shows_greedy_and_random_on_its_plot_and_printout(tmp_path, monkeypatch):
     """A learner's run: the levels of references.json are what ``ris-train algo=greedy`` and
     ``algo=random`` report on the same scenario and evaluation episodes; convergence.png draws
@@ -90,3 +95,62 @@ def test_a_run_shows_greedy_and_random_on_its_plot_and_printout(tmp_path, monkey
         ris_train.train(config("algo=pdqn", "trainer.references=[]"), tmp_path / "none")
         and not (tmp_path / "none" / "references.json").exists()
     )
+
+
+class CandidateSearch:
+    """A method outside the package: Greedy's candidate ``index`` at every slot, the index
+    moved by one each generation (no gradient), as a `ris_torchrl.method.LearningMethod`."""
+
+    def __init__(self, run):
+        self.index = torch.zeros(())
+
+    def train_generation(self, generation):
+        self.index = (self.index + 1) % 3
+        return {"generation": generation, "rollout_s": 0.0, "update_s": 0.0, "index": self.index.item()}, {}
+
+    def current(self):
+        return {"actor": TensorDict({"index": self.index.clone()}), "critic": TensorDict({})}
+
+    def make_policy(self, params):
+        from ris_torchrl.policies import GreedyCandidates
+
+        def on(env):
+            candidates = GreedyCandidates(env)
+
+            def policy(tensordict):
+                discrete, params_ = candidates(tensordict)
+                pick = params["actor"]["index"].long().expand(tensordict.shape)
+                tensordict["action", "discrete"], tensordict["action", "params"] = candidate_action(
+                    discrete, params_, pick
+                )
+                return tensordict
+
+            return policy
+
+        return on
+
+    def state_dict(self):
+        return {"agent": {"index": self.index}}
+
+    def load_state_dict(self, state):
+        self.index = state["agent"]["index"]
+
+    def parameters(self):
+        return [self.index]
+
+    def progress(self, row):
+        return {"index": str(row["index"])}
+
+
+def test_the_harness_runs_a_method_from_outside_the_package(tmp_path):
+    """`TrainingRun.train` runs any `LearningMethod`: evaluations, the selection of the returned
+    policy on validation, the checkpoint and the run's files."""
+    cfg = config("algo=hppo_candidates", "trainer.generations=3", "trainer.eval_every=1")
+    run = TrainingRun(cfg, tmp_path)
+    summary = run.train(CandidateSearch(run))
+    rows = [row for row in run.state.history if "val_return" in row]
+    best = max(rows, key=lambda row: row["val_return"])
+    assert [row["index"] for row in rows] == [1.0, 2.0, 0.0]
+    assert summary["selected_generation"] == best["generation"]
+    assert summary["return"] == pytest.approx(best["eval_return"])
+    assert load(tmp_path)["agent"]["index"] == 0.0

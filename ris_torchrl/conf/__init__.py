@@ -1,6 +1,9 @@
 """The Hydra configs of ``ris-train``: the YAML groups in this package and the structured
 ``env`` schema (every `SystemConfig` field, typed and validated)."""
 
+# (group, name) of the structured config: ``conf/config.yaml``'s ``env: system``, `SystemConfig`
+SYSTEM_SCHEMA = ("env", "system")
+
 
 def register_configs() -> None:
     """Register ``env: system`` (the `SystemConfig` dataclass) in Hydra's ConfigStore."""
@@ -8,4 +11,5 @@ def register_configs() -> None:
 
     from ..envs import SystemConfig
 
-    ConfigStore.instance().store(group="env", name="system", node=SystemConfig)
+    group, name = SYSTEM_SCHEMA
+    ConfigStore.instance().store(group=group, name=name, node=SystemConfig)

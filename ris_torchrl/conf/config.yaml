@@ -19,15 +19,31 @@ hydra:
   help:
     app_name: ris-train
     template: |
-      ris-train: train or evaluate one method on the RIS-assisted UAV system (WPT, TDMA, AoI);
-      the run directory gets config.yaml, metrics.csv, checkpoint.pt, summary.json and plots.
+      ris-train: train or evaluate one method on the RIS-assisted UAV system (WPT, TDMA, AoI).
 
         ris-train algo=ipdqn                      the paper's AO-IPDQN (about 4 minutes on one core)
         ris-train algo=hppo_candidates            the best learned method (beats Greedy; 8-12 minutes)
         ris-train algo=pdqn trainer=smoke         the whole pipeline in seconds
         ris-train algo=greedy env.z_min=3e4       any SystemConfig field under env.*
         ris-train resume=<run dir>                continue an interrupted run
-        ris-train -m +experiment=compare          a sweep (the same command continues it)
+        ris-train +experiment=generalize seed=0   one run with an experiment's settings
+        ris-train -m +experiment=compare          the experiment's sweep (the same command continues it)
+
+      == Options ==
+        seed=0                   the run's seed
+        device=cpu               torch device (cuda, cuda:1)
+        threads=1                torch intra-op threads, 1 per run (null: torch's default)
+        trainer=smoke|ppo        budget presets; or trainer.generations=, trainer.eval_every=, trainer.progress=false
+        +scenario=<name>         a named scenario (below), scenario=<name> inside an experiment
+        logger=tensorboard       or wandb (csv by default)
+        hydra.run.dir=<dir>      where the run's files go
+
+      == Files ==
+        a run: runs/<algo>/<date>_<time>/ (a sweep: multirun/<experiment>/<date>_<time>/<swept values>/)
+          config.yaml, metrics.csv (a row per generation), checkpoint.pt, summary.json (the final
+          evaluation), references.json (Greedy and Random there), convergence.png, trajectory.png
+        ris-eval <run dir> [env.<field>=...]      the trained policy again, on any scenario (ris-eval --help)
+        ris-report <sweep dir>                    a sweep's tables, tests and figures (ris-report --help)
 
       == Methods (algo=) ==
         ipdqn            AO-IPDQN, the paper's method: P-DQN + prioritised replay + a GA population of actors

@@ -23,11 +23,6 @@ LARGEST = 1e30  # bound of every magnitude: the model runs in float32
 SMALLEST = 1e-30  # smallest positive value of a scale (an energy over omega, a ratio over E_max stays finite)
 
 
-def dbm_to_watt(dbm: float) -> float:
-    """Convert a power in dBm to watts."""
-    return 10.0 ** (dbm / 10.0) / 1000.0
-
-
 @dataclass
 class SystemConfig:
     """All parameters of the system model (docs/system-model.md, "Defaults"), validated on construction."""
@@ -273,10 +268,9 @@ class SystemConfig:
         points("ris_positions", 3)
         if self.device_positions is not None:
             points("device_positions", 2)
-        if not (isinstance(self.uav_start, (list, tuple)) and len(self.uav_start) == 2):
-            fail("uav_start", self.uav_start, "[x, y]")
-        start = list(self.uav_start)
-        if len(start) != 2 or not (0 <= start[0] <= self.x_max and 0 <= start[1] <= self.y_max):
+        start = self.uav_start
+        pair = isinstance(start, (list, tuple)) and len(start) == 2
+        if not (pair and 0 <= start[0] <= self.x_max and 0 <= start[1] <= self.y_max):
             fail("uav_start", self.uav_start, f"[x, y] inside [0, x_max={self.x_max}] x [0, y_max={self.y_max}]")
         if len(self.ris_positions) < 1:
             fail("ris_positions", self.ris_positions, "a non-empty list of [x, y, z]")

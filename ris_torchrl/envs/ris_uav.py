@@ -44,6 +44,11 @@ class RISUAVEnv(EnvBase):
     Episodes are truncated after T slots. The env draws all its randomness (fading, AO starts,
     random phases, random starts and layouts) from its own ``generator``, seeded by ``seed``.
 
+    Simulating from a given state (a planner, MCTS): the state lives in the TensorDict, not in
+    the env, so ``env.step(state)`` from any ``state`` with the keys ``uav_position``, ``aoi``,
+    ``energy``, ``slot`` and an action simulates that slot (``step(...)["next"]``) and changes
+    nothing in the env but its generator's stream; `set_layout` places the devices of a copy.
+
     Args:
         config: the system (every field validated; default `SystemConfig()`, the paper's scenario).
         batch_size: the batch of independent systems stepped at once, e.g. ``(1024,)``; ``()`` for one.
@@ -262,6 +267,12 @@ class RISUAVEnv(EnvBase):
             batch_size=shape,
             device=dev,
         )
+
+    def set_layout(self, device_positions: torch.Tensor) -> None:
+        """Place the devices at ``device_positions`` ((N, 2) for every env, or (*batch, N, 2)), m,
+        and recompute the layout's RIS links: the next steps, from any state, use that layout."""
+        self.device_positions = device_positions.expand(*self.batch_size, -1, -1).clone()
+        self._ris_links()
 
     def position_of(self, scheduled: torch.Tensor) -> torch.Tensor:
         """Horizontal position (*batch, *E, 2), m, of the devices indexed by ``scheduled``

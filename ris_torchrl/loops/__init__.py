@@ -1,22 +1,22 @@
-"""The training loops of ``ris-train``, one per family of learners, each run inside a
-`ris_torchrl.harness.TrainingRun`: the generational off-policy loop of the paper's learners and
-the on-policy loop of hybrid PPO."""
+"""The learning methods of ``ris-train``, one per family of learners, each a
+`ris_torchrl.method.LearningMethod` run by `ris_torchrl.harness.TrainingRun.train`: the
+generational off-policy learners of the paper and hybrid PPO."""
 
 from . import offpolicy, onpolicy
-from .offpolicy import greedy_policy, learning_reward, train_offpolicy
-from .onpolicy import build_hppo, train_onpolicy
+from .offpolicy import OffPolicyMethod, policy_with_params
+from .onpolicy import HybridPPOMethod, build_hppo, estimate_advantages
 
-# algo.kind -> the loop that trains it, and -> ``(algo, env) -> (params -> (env -> policy))``
-LOOPS = {"pdqn": train_offpolicy, "pddpg": train_offpolicy, "dqn": train_offpolicy, "ppo": train_onpolicy}
+# algo.kind -> the method that trains it, and -> ``(algo, env) -> (params -> (env -> policy))``
+METHODS = {"pdqn": OffPolicyMethod, "pddpg": OffPolicyMethod, "dqn": OffPolicyMethod, "ppo": HybridPPOMethod}
 POLICY_FACTORIES = {kind: offpolicy.policy_factory for kind in ("pdqn", "pddpg", "dqn")}
 POLICY_FACTORIES["ppo"] = onpolicy.policy_factory
 
 __all__ = [
-    "LOOPS",
+    "METHODS",
     "POLICY_FACTORIES",
+    "HybridPPOMethod",
+    "OffPolicyMethod",
     "build_hppo",
-    "greedy_policy",
-    "learning_reward",
-    "train_offpolicy",
-    "train_onpolicy",
+    "estimate_advantages",
+    "policy_with_params",
 ]

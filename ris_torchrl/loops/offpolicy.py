@@ -17,26 +17,11 @@ from ..agents import Agent, build_agent, make_population
 from ..collectors import EvolutionaryCollector, Population, actor_parameters
 from ..envs import RISUAVEnv
 from ..harness import TrainingRun
+from ..objectives import learning_reward
 from ..replay import make_replay_buffer
 
 
-def learning_reward(transitions, algo: DictConfig) -> torch.Tensor:
-    """The reward the learner sees: the env's, plus (``algo.aoi_shaping``) the potential-based
-    shaping gamma Phi(s') - Phi(s) with Phi = -mean AoI / (1 - gamma), times ``algo.reward_scale``.
-
-    Potential-based shaping keeps the optimal policies of the discounted problem (Ng, Harada and
-    Russell 1999). With the ``mean`` AoI reward it turns -A[t+1] into (A[t] - A[t+1]) / (1 - gamma),
-    so the values lose the large state-dependent part -A / (1 - gamma) that hides the differences
-    between devices. Fitness and evaluation use the env's reward.
-    """
-    reward = transitions["next", "reward"]
-    if algo.aoi_shaping:
-        before, after = transitions["aoi_mean"], transitions["next", "aoi_mean"]
-        reward = reward + ((before - algo.gamma * after) / (1 - algo.gamma)).unsqueeze(-1)
-    return reward * algo.reward_scale
-
-
-def greedy_policy(agent: Agent, params: dict):
+def policy_with_params(agent: Agent, params: dict):
     """``env -> policy``: a copy of the agent's deterministic hybrid policy with the ``"actor"``
     and ``"critic"`` parameters of ``params`` (the critic picks the discrete action, Eq. 30;
     P-DDPG's policy has no critic: the argmax of the actor's scores picks it)."""
@@ -51,7 +36,7 @@ def greedy_policy(agent: Agent, params: dict):
 def policy_factory(algo: DictConfig, env: RISUAVEnv):
     """``params -> (env -> policy)`` of a trained off-policy learner (for ``ris-eval``)."""
     agent = build_agent(algo, env, make_replay_buffer(1, 1, prioritized=False), anneal_frames=1)
-    return lambda params: greedy_policy(agent, params)
+    return lambda params: policy_with_params(agent, params)
 
 
 def build_parts(run: TrainingRun):
@@ -101,67 +86,80 @@ def build_parts(run: TrainingRun):
     return env, agent, collector, individuals
 
 
-def train_offpolicy(run: TrainingRun) -> dict:
-    """Train a P-DQN, P-DDPG or DQN learner (``algo.kind``), with or without a GA population."""
-    algo, trainer = run.algo, run.trainer
-    env, agent, collector, population = build_parts(run)
-    learner, n_envs, frames_per_generation = agent.learner, env.batch_size[0], env.batch_size[0] * run.system.n_slots
+class OffPolicyMethod:
+    """A P-DQN, P-DDPG or DQN learner (``algo.kind``), with or without a GA population, as a
+    `ris_torchrl.method.LearningMethod`: one generation is every individual (or env) playing one
+    episode, stored with the learning reward, then ``trainer.updates_per_generation`` gradient
+    steps (Eqs. 34-37) once the buffer holds ``trainer.learning_starts`` transitions."""
 
-    def current() -> dict:
-        """The current policy: the generation's fittest actor (the RL actor without a population), the critic."""
-        actor = population.best if population else actor_parameters(agent.actor.module)
-        return {"actor": actor, "critic": actor_parameters(agent.critic.module)}
+    def __init__(self, run: TrainingRun):
+        self.algo, self.trainer = run.algo, run.trainer
+        self.env, self.agent, self.collector, self.population = build_parts(run)
+        self.n_envs = self.env.batch_size[0]
+        self.frames_per_generation = self.n_envs * run.system.n_slots
+        self.batches = None  # the collector's iterator, started by the first generation (after a resume)
 
-    def state() -> dict:
-        collected = collector.state_dict() if population else {}
+    def current(self) -> dict:
+        """The generation's fittest actor (the RL actor without a population) and the critic."""
+        actor = self.population.best if self.population else actor_parameters(self.agent.actor.module)
+        return {"actor": actor, "critic": actor_parameters(self.agent.critic.module)}
+
+    def make_policy(self, params: dict):
+        return policy_with_params(self.agent, params)
+
+    def state_dict(self) -> dict:
+        collected = self.collector.state_dict() if self.population else {}
         return {
-            "current": current(),
-            "agent": agent.state_dict(),
+            "agent": self.agent.state_dict(),
             "collector": collected,
-            "env_generator": env.generator.get_state(),
+            "env_generator": self.env.generator.get_state(),
         }
 
-    make_policy = lambda params: greedy_policy(agent, params)  # noqa: E731
-    resumed = run.resume()
-    if resumed is not None:
-        with run.restoring():
-            agent.load_state_dict(resumed["agent"])
-            if population:
-                collector.load_state_dict(resumed["collector"])
-            env.generator.set_state(resumed["env_generator"])
+    def load_state_dict(self, state: dict) -> None:
+        self.agent.load_state_dict(state["agent"])
+        if self.population:
+            self.collector.load_state_dict(state["collector"])
+        self.env.generator.set_state(state["env_generator"])
 
-    batches = iter(collector)
-    for generation in run.generations(state):
+    def parameters(self):
+        return self.agent.learner.loss.parameters()
+
+    def progress(self, row: dict) -> dict[str, str]:
+        return {
+            "best": f"{row['best_fitness']:.0f}",
+            "aoi": f"{row['train_aoi']:.1f}",
+            "energy": f"{row['train_energy']:.0f}",
+        }
+
+    def train_generation(self, generation: int) -> tuple[dict, dict[str, float]]:
+        learner, exploration = self.agent.learner, self.agent.exploration
+        if self.batches is None:
+            self.batches = iter(self.collector)
         # collect one generation: every individual (or env) plays one episode
         tic = time.perf_counter()
-        batch = next(batches)
-        learner.store(batch, reward=learning_reward(batch, algo))
-        fitness = batch["next", "reward"].reshape(n_envs, -1).sum(-1)  # episode returns
-        agent.exploration.step(frames_per_generation)
+        batch = next(self.batches)
+        learner.store(batch, reward=learning_reward(batch, self.algo))
+        fitness = batch["next", "reward"].reshape(self.n_envs, -1).sum(-1)  # episode returns
+        exploration.step(self.frames_per_generation)
         rollout_s = time.perf_counter() - tic
 
         # gradient updates of the RL actor and the critic (Eqs. 34-37)
         tic = time.perf_counter()
-        losses = learner.learn(trainer.updates_per_generation if len(learner.buffer) >= trainer.learning_starts else 0)
+        ready = len(learner.buffer) >= self.trainer.learning_starts
+        losses = learner.learn(self.trainer.updates_per_generation if ready else 0)
         update_s = time.perf_counter() - tic
-        run.check_finite(losses, learner.loss.parameters(), generation)
 
         row = {
             "generation": generation,
-            "frames": generation * frames_per_generation,
+            "frames": generation * self.frames_per_generation,
             "best_fitness": fitness.max().item(),
             "mean_fitness": fitness.mean().item(),
             "train_aoi": batch["next", "aoi_mean"].mean().item(),
             "train_energy": batch["next", "uav_energy"].mean().item(),
-            "epsilon": agent.exploration.eps.item(),
+            "epsilon": exploration.eps.item(),
             "rollout_s": rollout_s,
             "update_s": update_s,
             "loss_value": losses.get("loss_value", float("nan")),
             "loss_actor": losses.get("loss_actor", float("nan")),
         }
-        if run.evaluation_due(generation):
-            run.evaluate_and_select(row, generation, make_policy, current())
-        run.record(
-            row, best=f"{row['best_fitness']:.0f}", aoi=f"{row['train_aoi']:.1f}", energy=f"{row['train_energy']:.0f}"
-        )
-    return run.finish_training(state(), make_policy)
+        return row, losses

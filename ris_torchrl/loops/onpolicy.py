@@ -20,32 +20,34 @@ from torchrl.objectives import ClipPPOLoss
 from .. import checkpoint
 from ..envs import RISUAVEnv
 from ..harness import TrainingRun
-from ..modules.attention import DeviceHybridNet, PointerLogits, PooledValue, Tokens
+from ..modules.attention import DEVICE_FEATURES, DeviceHybridNet, PointerLogits, PooledValue, Tokens
 from ..modules.layout import HybridActionLayout
 from ..modules.ppo import (
     ENTROPY_KEYS,
+    FlatInput,
     HybridPolicyNet,
-    PolicyInput,
     PriorLogits,
     collection_policy,
     make_candidate_actor,
     make_hybrid_actor,
     make_value,
 )
-from ..objectives import HybridPPOLoss
+from ..objectives import HybridPPOLoss, learning_reward
 from ..policies import GreedyCandidates
-from .offpolicy import learning_reward
 
 
 @dataclass
 class HPPOParts:
     """Hybrid PPO's modules on one env: the actor (a ``ProbabilisticActor``), the value network,
-    the whole collection policy (inputs, actor, masked log-probs or the chosen candidate) and the loss."""
+    the whole collection policy (inputs, actor, masked log-probs or the chosen candidate), the loss,
+    and ``value_inputs``: None, or (the attention network) the module writing the value's device
+    tokens, run once on a generation's states and next states (the minibatches reuse them)."""
 
     actor: torch.nn.Module
     value: torch.nn.Module
     policy: TensorDictSequential
     loss: ClipPPOLoss
+    value_inputs: torch.nn.Module | None = None
 
 
 def build_hppo(algo: DictConfig, env: EnvBase) -> HPPOParts:
@@ -72,7 +74,8 @@ def build_hppo(algo: DictConfig, env: EnvBase) -> HPPOParts:
     )
     # the per-token value is faster in GAE's plain loop than under vmap (2.2 s against 3.3 s a generation)
     loss.make_value_estimator(gamma=algo.gamma, lmbda=algo.lmbda, deactivate_vmap=algo.network == "attention")
-    return HPPOParts(actor, value, collection_policy(inputs, actor, layout), loss)
+    value_inputs = Tokens(env, out_key="value_tokens") if algo.network == "attention" else None
+    return HPPOParts(actor, value, collection_policy(inputs, actor, layout), loss, value_inputs)
 
 
 def _mlp_modules(algo: DictConfig, env: EnvBase):
@@ -82,12 +85,12 @@ def _mlp_modules(algo: DictConfig, env: EnvBase):
     hidden, layout = list(algo.hidden_sizes), None
     if algo.action == "candidates":
         candidates = GreedyCandidates(env)
-        inputs = PolicyInput(n_slots, candidates)
+        inputs = FlatInput(n_slots, candidates)
         logits = PriorLogits(inputs.in_features(observation_size), candidates.size, hidden, algo.greedy_prior)
         actor = make_candidate_actor(logits, "policy_input")
     else:
         layout = HybridActionLayout.from_spec(env.action_spec, getattr(env, "param_sizes", None))
-        inputs = PolicyInput(n_slots)
+        inputs = FlatInput(n_slots)
         net = HybridPolicyNet(inputs.in_features(observation_size), layout, hidden, algo.init_std)
         actor = make_hybrid_actor(net, "policy_input", layout)
     return actor, make_value(observation_size, n_slots, hidden), inputs, layout
@@ -106,10 +109,7 @@ def _attention_modules(algo: DictConfig, env: EnvBase):
         layout = HybridActionLayout.from_spec(env.action_spec, env.param_sizes)
         inputs = Tokens(env)
         actor = make_hybrid_actor(DeviceHybridNet(inputs.features, init_std=algo.init_std, **sizes), "tokens", layout)
-    value_tokens = Tokens(env, out_key="value_tokens")
-    value = TensorDictSequential(
-        value_tokens, ValueOperator(PooledValue(value_tokens.features, algo.value_dim), in_keys=["value_tokens"])
-    )
+    value = ValueOperator(PooledValue(DEVICE_FEATURES, algo.value_dim, algo.value_layers), in_keys=["value_tokens"])
     return actor, value, inputs, layout
 
 
@@ -127,6 +127,16 @@ def policy_factory(algo: DictConfig, env: EnvBase | None = None):
         return on
 
     return make
+
+
+def estimate_advantages(parts: HPPOParts, batch: TensorDict) -> None:
+    """GAE: write ``"advantage"`` and ``"value_target"`` into ``batch`` (whole episodes), first
+    the value's tokens of its states and next states (``parts.value_inputs``, if any)."""
+    with torch.no_grad():
+        if parts.value_inputs is not None:
+            parts.value_inputs(batch)
+            parts.value_inputs(batch["next"])
+        parts.loss.value_estimator(batch)
 
 
 def ppo_update(loss: ClipPPOLoss, optimizer, data, algo: DictConfig, generator: torch.Generator) -> dict:
@@ -147,63 +157,80 @@ def ppo_update(loss: ClipPPOLoss, optimizer, data, algo: DictConfig, generator: 
     return {key: torch.stack([log[key] for log in logs]).mean().item() for key in logs[0].keys()}
 
 
-def train_onpolicy(run: TrainingRun) -> dict:
-    """Train hybrid PPO on ``trainer.envs`` episodes per generation (phase ``algo.train_phase`` in training)."""
-    cfg, system, algo, trainer = run.cfg, run.system, run.algo, run.trainer
-    training = system.replace(random_start=trainer.exploring_starts, phase=algo.train_phase or system.phase)
-    env = RISUAVEnv(training, batch_size=(trainer.envs,), device=cfg.device, seed=cfg.seed)
-    parts = build_hppo(algo, env)
-    loss, frames_per_generation = parts.loss, trainer.envs * system.n_slots
-    collector = Collector(env, parts.policy, frames_per_batch=frames_per_generation, total_frames=-1,
-                          reset_at_each_iter=True, auto_register_policy_transforms=False)  # fmt: skip
-    optimizer = torch.optim.Adam(loss.parameters(), lr=algo.lr, eps=1e-5)
-    schedule = torch.optim.lr_scheduler.LambdaLR(  # linear annealing to zero over the budget
-        optimizer, lambda step: 1 - step / trainer.generations if algo.anneal_lr else 1.0
-    )
-    generator = torch.Generator().manual_seed(cfg.seed)  # minibatch order
+class HybridPPOMethod:
+    """Hybrid PPO (``algo.kind=ppo``) as a `ris_torchrl.method.LearningMethod`: one generation is
+    ``trainer.envs`` whole episodes of the stochastic policy (phase ``algo.train_phase``), GAE,
+    then `ppo_update`; the learning rate annealed linearly to zero over the budget."""
 
-    def current() -> dict:
-        actor, value = TensorDict.from_module(parts.actor).data, TensorDict.from_module(parts.value).data
+    def __init__(self, run: TrainingRun):
+        cfg, system, algo, trainer = run.cfg, run.system, run.algo, run.trainer
+        self.algo = algo
+        training = system.replace(random_start=trainer.exploring_starts, phase=algo.train_phase or system.phase)
+        self.env = RISUAVEnv(training, batch_size=(trainer.envs,), device=cfg.device, seed=cfg.seed)
+        self.parts = build_hppo(algo, self.env)
+        self.frames_per_generation = trainer.envs * system.n_slots
+        self.collector = Collector(
+            self.env, self.parts.policy, frames_per_batch=self.frames_per_generation, total_frames=-1,
+            reset_at_each_iter=True, auto_register_policy_transforms=False,
+        )  # fmt: skip
+        self.optimizer = torch.optim.Adam(self.parts.loss.parameters(), lr=algo.lr, eps=1e-5)
+        self.schedule = torch.optim.lr_scheduler.LambdaLR(
+            self.optimizer, lambda step: 1 - step / trainer.generations if algo.anneal_lr else 1.0
+        )
+        self.generator = torch.Generator().manual_seed(cfg.seed)  # minibatch order
+        self.make_policy = policy_factory(algo)
+        self.batches = None  # the collector's iterator, started by the first generation (after a resume)
+
+    def current(self) -> dict:
+        actor, value = TensorDict.from_module(self.parts.actor).data, TensorDict.from_module(self.parts.value).data
         return {"actor": actor.clone(), "critic": value.clone()}
 
-    def state() -> dict:
-        agent = {"loss": loss.state_dict(), "optimizer": optimizer.state_dict(), "schedule": schedule.state_dict(),
-                 "minibatch_generator": generator.get_state()}  # fmt: skip
-        return {"current": current(), "agent": agent, "env_generator": env.generator.get_state()}
+    def state_dict(self) -> dict:
+        agent = {"loss": self.parts.loss.state_dict(), "optimizer": self.optimizer.state_dict(),
+                 "schedule": self.schedule.state_dict(), "minibatch_generator": self.generator.get_state()}  # fmt: skip
+        return {"agent": agent, "env_generator": self.env.generator.get_state()}
 
-    make_policy = policy_factory(algo)
-    resumed = run.resume()
-    if resumed is not None:
-        with run.restoring():
-            loss.load_state_dict(resumed["agent"]["loss"])
-            optimizer.load_state_dict(resumed["agent"]["optimizer"])
-            schedule.load_state_dict(resumed["agent"]["schedule"])
-            generator.set_state(resumed["agent"]["minibatch_generator"])
-            env.generator.set_state(resumed["env_generator"])
+    def load_state_dict(self, state: dict) -> None:
+        agent = state["agent"]
+        self.parts.loss.load_state_dict(agent["loss"])
+        self.optimizer.load_state_dict(agent["optimizer"])
+        self.schedule.load_state_dict(agent["schedule"])
+        self.generator.set_state(agent["minibatch_generator"])
+        self.env.generator.set_state(state["env_generator"])
 
-    batches = iter(collector)
-    for generation in run.generations(state):
+    def parameters(self):
+        return self.parts.loss.parameters()
+
+    def progress(self, row: dict) -> dict[str, str]:
+        return {
+            "mean": f"{row['mean_fitness']:.0f}",
+            "aoi": f"{row['train_aoi']:.1f}",
+            "energy": f"{row['train_energy']:.0f}",
+        }
+
+    def train_generation(self, generation: int) -> tuple[dict, dict[str, float]]:
+        if self.batches is None:
+            self.batches = iter(self.collector)
         # collect trainer.envs whole episodes of the stochastic policy
         tic = time.perf_counter()
-        batch = next(batches)
+        batch = next(self.batches)
         fitness = batch["next", "reward"].sum((-2, -1))  # episode returns (the env's reward)
         train_aoi, train_energy = batch["next", "aoi_mean"].mean().item(), batch["next", "uav_energy"].mean().item()
-        batch["next", "reward"] = learning_reward(batch, algo)
+        batch["next", "reward"] = learning_reward(batch, self.algo)
         rollout_s = time.perf_counter() - tic
 
         # GAE over the episodes, then the epochs of minibatch steps
         tic = time.perf_counter()
-        with torch.no_grad():
-            loss.value_estimator(batch)
+        estimate_advantages(self.parts, batch)
+        loss = self.parts.loss
         data = batch.reshape(-1).select(*loss.in_keys, "advantage", "value_target", strict=False)
-        means = ppo_update(loss, optimizer, data, algo, generator)
-        schedule.step()
+        means = ppo_update(loss, self.optimizer, data, self.algo, self.generator)
+        self.schedule.step()
         update_s = time.perf_counter() - tic
-        run.check_finite(means, loss.parameters(), generation)
 
         row = {
             "generation": generation,
-            "frames": generation * frames_per_generation,
+            "frames": generation * self.frames_per_generation,
             "best_fitness": fitness.max().item(),
             "mean_fitness": fitness.mean().item(),
             "train_aoi": train_aoi,
@@ -216,7 +243,4 @@ def train_onpolicy(run: TrainingRun) -> dict:
             "kl": means["kl_approx"],
             "clip_fraction": means["clip_fraction"],
         }
-        if run.evaluation_due(generation):
-            run.evaluate_and_select(row, generation, make_policy, current())
-        run.record(row, mean=f"{row['mean_fitness']:.0f}", aoi=f"{train_aoi:.1f}", energy=f"{train_energy:.0f}")
-    return run.finish_training(state(), make_policy)
+        return row, means

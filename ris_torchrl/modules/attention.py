@@ -7,9 +7,9 @@ index or to where the devices lie, so a policy trained on random layouts can run
 never saw, with another device count. A shared linear embedding, self-attention layers (torch's
 ``TransformerEncoder``) and a pointer-style head give one logit per token, as in the attention
 model of Kool, van Hoof and Welling (ICLR 2019) without its autoregressive decoder (one decision
-per slot). The value is read from the mean of its own embedded tokens (`PooledValue`). Permuting
-the devices permutes the logits (and the parameter blocks) and leaves the value unchanged; the
-parameters' shapes do not depend on N.
+per slot). The value is read from the mean of the device tokens, each embedded on its own
+(`PooledValue`). Permuting the devices permutes the logits (and the parameter blocks) and leaves
+the value unchanged; the parameters' shapes do not depend on N.
 """
 
 from __future__ import annotations
@@ -165,13 +165,14 @@ class DeviceHybridNet(nn.Module):
 
 class PooledValue(nn.Module):
     """V(s) (..., 1) from device tokens, without attention (the value needs no per-token
-    output, and attention's cost would double the update's): each token through a shared
-    two-layer tanh network, their mean, a tanh layer and a linear output (Deep Sets, Zaheer et al.
-    2017). Any N; permuting the devices leaves it unchanged."""
+    output, and attention's cost would double the update's): each token through ``layers`` shared
+    tanh layers of width ``dim``, their mean, a tanh layer and a linear output (Deep Sets, Zaheer
+    et al. 2017). Any number of tokens; permuting them leaves it unchanged."""
 
-    def __init__(self, features: int, dim: int):
+    def __init__(self, features: int, dim: int, layers: int = 2):
         super().__init__()
-        self.tokens = nn.Sequential(nn.Linear(features, dim), nn.Tanh(), nn.Linear(dim, dim), nn.Tanh())
+        sizes = [features] + [dim] * layers
+        self.tokens = nn.Sequential(*(m for a, b in zip(sizes, sizes[1:]) for m in (nn.Linear(a, b), nn.Tanh())))
         self.out = nn.Sequential(nn.Linear(dim, dim), nn.Tanh(), nn.Linear(dim, 1))
 
     def forward(self, tokens: torch.Tensor) -> torch.Tensor:

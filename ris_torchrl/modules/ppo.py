@@ -175,10 +175,11 @@ def make_candidate_actor(logits: nn.Module, in_key) -> ProbabilisticActor:
     )
 
 
-class PolicyInput(TensorDictModuleBase):
-    """The networks' input ``"policy_input"``: the observation, then (``time``) the slot as a
-    fraction of the episode (values depend on the time left), then (``candidates``) per candidate
-    its charging time / t_d and its device's AoI / T, and the one-hot device of candidate 0."""
+class FlatInput(TensorDictModuleBase):
+    """The MLP networks' flat input ``out_key`` (the policy's ``"policy_input"``, the value's
+    ``"value_input"``): the observation, then (``n_slots``) the slot as a fraction of the episode
+    (values depend on the time left), then (``candidates``) per candidate its charging time / t_d
+    and its device's AoI / T, and the one-hot device of candidate 0."""
 
     def __init__(self, n_slots: int | None = None, candidates=None, out_key: str = "policy_input"):
         super().__init__()
@@ -217,12 +218,20 @@ class PolicyInput(TensorDictModuleBase):
 def make_value(observation_size: int, n_slots: int | None, hidden_sizes: Sequence[int]) -> TensorDictSequential:
     """The state-value network V(s) (a tanh MLP) on the observation and (``n_slots``) the time,
     writing ``"state_value"``."""
-    inputs = PolicyInput(n_slots, out_key="value_input")
+    inputs = FlatInput(n_slots, out_key="value_input")
     net = MLP(
         in_features=inputs.in_features(observation_size), out_features=1, num_cells=list(hidden_sizes),
         activation_class=nn.Tanh,
     )  # fmt: skip
     return TensorDictSequential(inputs, ValueOperator(net, in_keys=["value_input"]))
+
+
+def candidate_action(discrete: torch.Tensor, params: torch.Tensor, pick: torch.Tensor):
+    """The env's hybrid action ``(device (...), params (..., 3 N))`` of candidate ``pick`` (...)
+    among the candidates ``discrete`` (..., K) and ``params`` (..., K, 3 N)."""
+    pick = pick[..., None]
+    chosen = params.gather(-2, pick[..., None].expand(*pick.shape, params.shape[-1])).squeeze(-2)
+    return discrete.gather(-1, pick).squeeze(-1), chosen
 
 
 class ChosenCandidate(TensorDictModuleBase):
@@ -232,14 +241,12 @@ class ChosenCandidate(TensorDictModuleBase):
     out_keys = [DISCRETE, PARAMS]
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        pick = tensordict[CANDIDATE][..., None]
-        params = tensordict["candidates", "params"]
-        tensordict[DISCRETE] = tensordict["candidates", "discrete"].gather(-1, pick).squeeze(-1)
-        tensordict[PARAMS] = params.gather(-2, pick[..., None].expand(*pick.shape, params.shape[-1])).squeeze(-2)
+        candidates = tensordict["candidates", "discrete"], tensordict["candidates", "params"]
+        tensordict[DISCRETE], tensordict[PARAMS] = candidate_action(*candidates, tensordict[CANDIDATE])
         return tensordict
 
 
-def collection_policy(inputs: PolicyInput, actor: ProbabilisticActor, layout: HybridActionLayout | None):
+def collection_policy(inputs: FlatInput, actor: ProbabilisticActor, layout: HybridActionLayout | None):
     """The whole policy as the env sees it: the input features, the actor, then the masked
     log-probs (hybrid) or the chosen candidate's action (candidates)."""
     tail = ChosenCandidate() if inputs.candidates is not None else MaskedLogProb(actor, layout)

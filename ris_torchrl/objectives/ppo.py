@@ -24,6 +24,13 @@ class HybridPPOLoss(ClipPPOLoss):
 
     The other arguments are ``ClipPPOLoss``'s (an ``entropy_coeff`` mapping is keyed by
     ``("action", "discrete_entropy")`` and ``("action", "params_entropy")``).
+
+    It overrides two private hooks of TorchRL 0.14's ``PPOLoss``, ``_get_cur_log_prob`` and
+    ``_get_entropy``: no public route masks both. A masking distribution would serve the
+    log-probability, but ``composite_entropy`` skips a distribution's own ``entropy()``, and the
+    collection path scores each component itself (hence `ris_torchrl.modules.ppo.MaskedLogProb`
+    after the actor). ``tests/test_ppo.py`` fails loudly if the hooks change: their signatures,
+    and the ratio of exactly 1 before the first step, which holds only if both are called.
     """
 
     def __init__(self, *args, layout: HybridActionLayout, **kwargs):

@@ -1,4 +1,6 @@
-"""Non-learning policies: Random, Fixed and Greedy (the paper's baselines, section V, and Greedy)."""
+"""Non-learning policies: the paper's Random and Fixed (section V), Greedy, Greedy's candidate
+actions (`GreedyCandidates`, what PPO over the candidates chooses among) and the rollout planner
+over them (`RolloutPolicy`)."""
 
 from .heuristics import FixedPolicy, GreedyCandidates, GreedyPolicy, RandomPolicy, TowardDeviceRule
 from .rollout import RolloutPolicy

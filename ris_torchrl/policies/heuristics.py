@@ -1,6 +1,8 @@
-"""Non-learning policies of the RIS-UAV system (the paper's Random and Fixed, and Greedy), batched TensorDict modules.
+"""Rule-based policies of the RIS-UAV system as batched TensorDict modules: the paper's Random and
+Fixed, Greedy, the move rule toward a device (`TowardDeviceRule`) and Greedy's candidate actions
+(`GreedyCandidates`).
 
-Each reads the raw state keys of `RISUAVEnv` and writes the full hybrid
+The policies read the raw state keys of `RISUAVEnv` and write the full hybrid
 action ``("action", "discrete")`` and ``("action", "params")``. The parameters of the
 scheduled device's block are set; the other blocks are zero.
 """
@@ -51,6 +53,18 @@ class _HeuristicPolicy(TensorDictModuleBase):
         self.config = env.config
         self.env = env
 
+    @classmethod
+    def from_config(cls, algo, seed: int):
+        """``env -> policy``, with the options the method's config ``algo`` (``conf/algo/<name>.yaml``)
+        and the run's ``seed`` give it (`options`)."""
+        options = cls.options(algo, seed)
+        return lambda env: cls(env, **options)
+
+    @staticmethod
+    def options(algo, seed: int) -> dict:
+        """The constructor's keyword arguments from a method's config: none by default."""
+        return {}
+
     def _write(self, tensordict: TensorDictBase, scheduled, move, delta) -> TensorDictBase:
         """Write the action that flies ``move`` (m, in [-a_max, a_max]^2) in the env's move frame."""
         tensordict["action", "discrete"] = scheduled
@@ -74,6 +88,10 @@ class RandomPolicy(_HeuristicPolicy):
     """Uniform device, move and charging time (the paper's Random method, with phase ``random``)."""
 
     in_keys = ["uav_position"]
+
+    @staticmethod
+    def options(algo, seed: int) -> dict:
+        return {"seed": seed}
 
     def __init__(self, env: RISUAVEnv, seed: int | None = None):
         super().__init__(env)
@@ -140,6 +158,10 @@ class GreedyPolicy(_HeuristicPolicy):
     """
 
     in_keys = ["uav_position", "aoi", "energy"]
+
+    @staticmethod
+    def options(algo, seed: int) -> dict:
+        return {"ris_waypoint": algo.ris_waypoint, "schedule": algo.schedule}
 
     def __init__(self, env: RISUAVEnv, margin: float = 2.0, ris_waypoint: bool = True, schedule: str = "ready"):
         super().__init__(env)

@@ -28,6 +28,10 @@ class RolloutPolicy(_HeuristicPolicy):
 
     in_keys = list(STATE_KEYS)
 
+    @staticmethod
+    def options(algo, seed: int) -> dict:
+        return {"horizon": algo.horizon, "samples": algo.samples, "score": algo.score, "seed": seed}
+
     def __init__(
         self,
         env: RISUAVEnv,
@@ -55,8 +59,7 @@ class RolloutPolicy(_HeuristicPolicy):
         if self._simulator is None or self._simulator[0].batch_size != batch:
             sim = RISUAVEnv(self.config, batch_size=batch, device=self.env.device)
             sim.generator = self.generator
-            sim.device_positions = self.env.device_positions.unsqueeze(-3).expand(*batch, -1, -1).clone()
-            sim._ris_links()
+            sim.set_layout(self.env.device_positions.unsqueeze(-3).expand(*batch, -1, -1))
             self._simulator = sim, GreedyPolicy(sim, margin=self.margin)
         return self._simulator
 
@@ -77,7 +80,7 @@ class RolloutPolicy(_HeuristicPolicy):
                 if step:
                     state = greedy(state)
                 alive = state["slot"] < self.config.n_slots
-                after = sim._step(state)
+                after = sim.step(state)["next"]
                 gain = after["reward"].squeeze(-1) if self.score == "reward" else -after["aoi_mean"]
                 total += torch.where(alive, gain, torch.zeros_like(gain))
                 state = after.select(*STATE_KEYS)

@@ -16,7 +16,7 @@ from omegaconf import OmegaConf
 from ..scenarios import TEST_NAME, held_out_layouts, test_set, with_overrides
 from .runs import Run
 from .stats import summarize
-from .tables import _cell, _markdown
+from .tables import _cell, _markdown, write_markdown
 
 
 def _env(config) -> dict:
@@ -72,8 +72,9 @@ def layout_statistics(rows: list[dict]) -> dict:
     }
 
 
-def write_heldout(rows: list[dict], out: Path) -> None:
-    """``heldout.csv`` (every number) and ``heldout.md`` (the table, then the layouts' paired statistics)."""
+def write_heldout(rows: list[dict], out: Path, note: str = "") -> None:
+    """``heldout.csv`` (every number) and ``heldout.md`` (the table, then the layouts' paired
+    statistics, then ``note``)."""
     out.mkdir(parents=True, exist_ok=True)
     with (out / "heldout.csv").open("w", newline="") as stream:
         writer = csv.DictWriter(stream, list(rows[0]))
@@ -111,5 +112,5 @@ def write_heldout(rows: list[dict], out: Path) -> None:
             f"Student t; p = {summary['p_value']:.2g}); above Greedy on {summary['wins']} of "
             f"{summary['layouts']} layouts.",
         ]
-    (out / "heldout.md").write_text("\n".join(lines) + "\n")
+    write_markdown(out / "heldout.md", lines, note)
     (out / "heldout.json").write_text(json.dumps(summary, indent=2))

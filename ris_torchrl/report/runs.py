@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import datetime
 import itertools
 import json
 import math
@@ -13,7 +14,6 @@ from pathlib import Path
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 
-SEED_KEY = "seed"
 SUMMARY_KEYS = ("aoi", "energy_per_slot", "upload_rate", "return")
 
 
@@ -26,6 +26,15 @@ class Run:
     config: DictConfig
     summary: dict
     metrics: list[dict[str, float]] = field(default_factory=list)
+
+    @property
+    def provenance(self) -> tuple[str, str]:
+        """(commit, date) of the code the run ran on: from its summary, or for runs written before
+        summaries had them ``unknown`` and the date of ``summary.json``."""
+        date = self.summary.get("date")
+        if date is None:
+            date = datetime.date.fromtimestamp((self.directory / "summary.json").stat().st_mtime).isoformat()
+        return self.summary.get("commit", "unknown"), date
 
     def value(self, path: str):
         """The resolved config value at ``path`` (e.g. ``algo.name``, ``env.z_min``)."""

@@ -1,4 +1,5 @@
-"""Across-seed statistics: mean, sample standard deviation and the 95 % Student-t confidence interval."""
+"""Across-seed statistics: mean, sample standard deviation and the 95 % Student-t confidence
+interval; Welch's t-test of a difference of means."""
 
 from __future__ import annotations
 
@@ -16,3 +17,26 @@ def summarize(values: list[float]) -> dict[str, float]:
         return {"n": n, "mean": mean, "std": math.nan, "ci95": math.nan}
     std = math.sqrt(sum((v - mean) ** 2 for v in values) / (n - 1))
     return {"n": n, "mean": mean, "std": std, "ci95": float(stats.t.ppf(0.975, n - 1)) * std / math.sqrt(n)}
+
+
+def welch(values: list[float], reference: list[float]) -> dict[str, float]:
+    """Welch's two-sided t-test of mean(values) - mean(reference) (unequal variances,
+    Welch-Satterthwaite degrees of freedom): the difference, its 95 % interval and the p-value
+    (NaN with fewer than two values on a side, or no spread on both)."""
+    from scipy import stats
+
+    diff = (sum(values) / len(values) if values else math.nan) - (
+        sum(reference) / len(reference) if reference else math.nan
+    )
+    nan = {"diff": diff, "low": math.nan, "high": math.nan, "p": math.nan, "df": math.nan}
+    if len(values) < 2 or len(reference) < 2:
+        return nan
+    a, b = summarize(values), summarize(reference)
+    va, vb = a["std"] ** 2 / a["n"], b["std"] ** 2 / b["n"]
+    if va + vb == 0:
+        return nan
+    df = (va + vb) ** 2 / (va**2 / (a["n"] - 1) + vb**2 / (b["n"] - 1))
+    se = math.sqrt(va + vb)
+    half = float(stats.t.ppf(0.975, df)) * se
+    p = 2 * float(stats.t.sf(abs(diff) / se, df))
+    return {"diff": diff, "low": diff - half, "high": diff + half, "p": p, "df": df}

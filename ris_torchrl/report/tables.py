@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 
 from .runs import Run, common_generations
-from .stats import summarize
+from .stats import summarize, welch
 
 SUMMARY_COLUMNS = {
     "aoi": ("average AoI (slots)", 2),
@@ -94,8 +94,8 @@ def convergence_table(groups: dict[tuple, list[Run]], keys: list[str]) -> tuple[
     return generations, rows
 
 
-def write_convergence(generations: list[int], rows: list[dict], keys: list[str], out: Path) -> None:
-    """``convergence.md``: the evaluation return per group at ``generations`` (mean ± 95 % CI)."""
+def write_convergence(generations: list[int], rows: list[dict], keys: list[str], out: Path, note: str = "") -> None:
+    """``convergence.md``: the evaluation return per group at ``generations`` (mean ± 95 % CI), then ``note``."""
     lines = _markdown(
         keys + ["seeds"] + [f"return at generation {g}" for g in generations],
         [
@@ -109,7 +109,7 @@ def write_convergence(generations: list[int], rows: list[dict], keys: list[str],
         "",
         "Evaluation return of the generation's fittest actor, mean ± 95 % confidence half-width across seeds.",
     ]
-    (out / "convergence.md").write_text("\n".join(lines) + "\n")
+    write_markdown(out / "convergence.md", lines, note)
 
 
 def format_value(value) -> str:
@@ -123,8 +123,92 @@ def _markdown(header: list[str], rows: list[list[str]]) -> list[str]:
     ]
 
 
+def write_markdown(file: Path, lines: list[str], note: str = "") -> None:
+    """Write the Markdown ``lines`` to ``file``, then (if any) ``note`` as its last paragraph."""
+    file.write_text("\n".join(lines + (["", note] if note else [])) + "\n")
+
+
 def _cell(mean: float, ci: float, digits: int) -> str:
     return f"{mean:.{digits}f}" if math.isnan(ci) else f"{mean:.{digits}f} ± {ci:.{digits}f}"
+
+
+def provenance_line(runs: list[Run]) -> str:
+    """``Runs of <dates> at commit(s) <hashes>.``: where the runs' numbers come from ("" without runs)."""
+    if not runs:
+        return ""
+    commits = sorted({run.provenance[0] for run in runs})
+    dates = sorted({run.provenance[1] for run in runs})
+    span = dates[0] if len(dates) == 1 else f"{dates[0]} to {dates[-1]}"
+    return f"Runs of {span} at commit{'s' if len(commits) > 1 else ''} {', '.join(commits)}."
+
+
+def write_seeds(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> None:
+    """``seeds.csv``: one row per run, its group's key values, its seed, each metric, the code's
+    commit and date, and its directory."""
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / "seeds.csv").open("w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow([*keys, "seed", *SUMMARY_COLUMNS, "commit", "date", "directory"])
+        for group, members in groups.items():
+            for run in sorted(members, key=lambda member: member.value("seed")):
+                metrics = [run.summary.get(metric, math.nan) for metric in SUMMARY_COLUMNS]
+                writer.writerow([*group, run.value("seed"), *metrics, *run.provenance, run.directory])
+
+
+def welch_rows(groups: dict[tuple, list[Run]], keys: list[str], reference: dict[str, str]) -> list[dict]:
+    """Welch's t-test of each group against its reference group, for each metric: the group with
+    the ``reference`` values (key -> value) in place of its own and its other keys unchanged."""
+    index = {tuple(format_value(v) for v in group): group for group in groups}
+    rows = []
+    for group, members in groups.items():
+        wanted = tuple(reference.get(k, format_value(v)) for k, v in zip(keys, group))
+        other = index.get(wanted)
+        if other is None or other == group:
+            continue
+        for metric in SUMMARY_COLUMNS:
+            values = [run.summary[metric] for run in members if metric in run.summary]
+            baseline = [run.summary[metric] for run in groups[other] if metric in run.summary]
+            result = welch(values, baseline)
+            rows.append({**dict(zip(keys, group)), "reference": ", ".join(map(format_value, other)),
+                         "metric": metric, "n": len(values), "n_reference": len(baseline), **result})  # fmt: skip
+    return rows
+
+
+def write_tests(rows: list[dict], keys: list[str], reference: dict[str, str], out: Path, note: str = "") -> None:
+    """``tests.csv`` (all numbers) and ``tests.md``: per group and metric, the difference of means
+    from the reference group, its 95 % interval (Welch) and the two-sided p-value; then ``note``."""
+    out.mkdir(parents=True, exist_ok=True)
+    header = [*keys, "reference", "metric", "n", "n_reference", "diff", "low", "high", "p", "df"]
+    with (out / "tests.csv").open("w", newline="") as stream:
+        writer = csv.DictWriter(stream, header)
+        writer.writeheader()
+        writer.writerows(rows)
+    digits = {metric: d for metric, (_, d) in SUMMARY_COLUMNS.items()}
+
+    def interval(row: dict) -> list[str]:
+        if math.isnan(row["p"]):  # no spread on either side (deterministic methods), or a single seed
+            return ["-", "-"]
+        d = digits[row["metric"]]
+        return [f"[{row['low']:.{d}f}, {row['high']:.{d}f}]", f"{row['p']:.2g}"]
+
+    table = [
+        [
+            *(format_value(row[k]) for k in keys),
+            row["metric"],
+            f"{row['diff']:+.{digits[row['metric']]}f}",
+            *interval(row),
+        ]
+        for row in rows
+    ]
+    named = ", ".join(f"{k}={v}" for k, v in reference.items())
+    lines = _markdown([*keys, "metric", "difference", "95 % interval", "p"], table)
+    legend = (
+        f"Each group against the group with {named} (its other values the same): Welch's two-sided t-test across "
+        "seeds (unequal variances), difference of the means with its 95 % interval; - where neither side varies "
+        "across seeds (or one has a single seed): the difference is exact, or untested."
+    )
+    lines += ["", legend]
+    write_markdown(out / "tests.md", lines, note)
 
 
 def write_tables(
@@ -134,9 +218,10 @@ def write_tables(
     asked: int,
     out: Path,
     broken: dict[Path, str] | None = None,
+    note: str = "",
 ) -> None:
-    """``results.csv`` (all numbers) and ``results.md`` (mean ± 95 % CI, then the missing runs
-    and the unreadable ones that were skipped)."""
+    """``results.csv`` (all numbers) and ``results.md`` (mean ± 95 % CI, ``note``: the runs'
+    commits and dates, then the missing runs and the unreadable ones that were skipped)."""
     out.mkdir(parents=True, exist_ok=True)
     with (out / "results.csv").open("w", newline="") as stream:
         writer = csv.DictWriter(stream, list(rows[0]) if rows else keys + ["n"])
@@ -155,6 +240,7 @@ def write_tables(
     lines += [
         "",
         f"Mean ± 95 % confidence half-width across seeds (Student t); {asked - len(missing)} of {asked} runs finished.",
+        " ".join(["Per-seed values: seeds.csv.", note]).strip(),
     ]
     if missing:
         lines += ["", "Missing runs:", ""]
@@ -165,7 +251,7 @@ def write_tables(
     (out / "results.md").write_text("\n".join(lines) + "\n")
 
 
-def write_distances(rows: list[dict], keys: list[str], out: Path) -> None:
+def write_distances(rows: list[dict], keys: list[str], out: Path, note: str = "") -> None:
     """``trajectory.md``: the UAV's mean distance to the nearest RIS and to the scheduled device
     per group (mean ± 95 % CI)."""
     lines = _markdown(
@@ -180,4 +266,4 @@ def write_distances(rows: list[dict], keys: list[str], out: Path) -> None:
             for row in rows
         ],
     )
-    (out / "trajectory.md").write_text("\n".join(lines) + "\n")
+    write_markdown(out / "trajectory.md", lines, note)

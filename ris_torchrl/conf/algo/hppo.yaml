@@ -15,7 +15,8 @@ algo:
   embed_dim: 16             # attention: token width
   heads: 2                  # attention: heads per layer (divides embed_dim)
   attention_layers: 1       # attention: self-attention blocks
-  value_dim: 16             # attention: width of the value's per-token and output layers (Deep Sets, no attention)
+  value_dim: 16             # attention: width of the value's per-token and output layers (Deep Sets over the policy's tokens, no attention)
+  value_layers: 2           # attention: the value's per-token layers
   init_std: 0.5             # initial std of the Gaussian before the tanh squashing
   lr: 6.0e-4
   anneal_lr: true           # linearly to zero over trainer.generations

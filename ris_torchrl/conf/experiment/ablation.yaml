@@ -10,6 +10,7 @@ defaults:
 report:
   figures: [bars, convergence]
   x: algo.name
+  reference: {algo.name: ipdqn}            # tests.md: each ablation against AO-IPDQN as shipped
 hydra:
   sweep:
     dir: multirun/ablation/${now:%Y-%m-%d_%H-%M-%S}

@@ -7,6 +7,7 @@ defaults:
 report:
   figures: [bars, convergence]
   x: algo.name
+  reference: {algo.name: ipdqn}             # tests.md: each method against AO-IPDQN
 hydra:
   sweep:
     dir: multirun/compare/${now:%Y-%m-%d_%H-%M-%S}

@@ -6,6 +6,7 @@ trainer:
   eval_every: 5
 report:
   figures: [convergence]
+  reference: {algo.name: ipdqn}
 hydra:
   sweep:
     dir: multirun/convergence/${now:%Y-%m-%d_%H-%M-%S}

@@ -7,6 +7,7 @@ report:
   x: env.e_max
   xlabel: "E_max (J)"
   logx: true
+  reference: {algo.name: ipdqn}                # at each E_max
 hydra:
   sweep:
     dir: multirun/emax/${now:%Y-%m-%d_%H-%M-%S}

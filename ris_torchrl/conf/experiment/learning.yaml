@@ -10,6 +10,7 @@ defaults:
 report:
   figures: [bars, convergence]
   x: algo.name
+  reference: {algo.name: ipdqn}
 hydra:
   sweep:
     dir: multirun/learning/${now:%Y-%m-%d_%H-%M-%S}

@@ -6,6 +6,7 @@ defaults:
 report:
   figures: [convergence]
   series: [algo.actor_lr, algo.critic_lr]
+  reference: {algo.actor_lr: 3e-5, algo.critic_lr: 3e-4}   # the paper's rates
 hydra:
   sweep:
     dir: multirun/lr/${now:%Y-%m-%d_%H-%M-%S}

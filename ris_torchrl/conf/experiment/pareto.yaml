@@ -6,6 +6,7 @@ defaults:
 report:
   figures: [pareto]
   x: env.omega
+  reference: {algo.name: greedy}             # at each omega
 hydra:
   sweep:
     dir: multirun/pareto/${now:%Y-%m-%d_%H-%M-%S}

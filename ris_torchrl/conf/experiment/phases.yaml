@@ -6,6 +6,7 @@ defaults:
 report:
   figures: [bars]
   x: env.phase
+  reference: {env.phase: ao}                 # each phase controller against AO-RIS
 hydra:
   sweep:
     dir: multirun/phases/${now:%Y-%m-%d_%H-%M-%S}

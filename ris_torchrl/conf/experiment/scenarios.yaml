@@ -9,6 +9,7 @@ defaults:
 report:
   figures: [bars]
   x: scenario.name
+  reference: {algo.name: greedy}          # on each scenario
 hydra:
   sweep:
     dir: multirun/scenarios/${now:%Y-%m-%d_%H-%M-%S}

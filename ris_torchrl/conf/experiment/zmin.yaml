@@ -7,6 +7,7 @@ report:
   x: env.z_min
   xlabel: "Z_min (bit)"
   logx: true
+  reference: {algo.name: ipdqn}                # at each Z_min
 hydra:
   sweep:
     dir: multirun/zmin/${now:%Y-%m-%d_%H-%M-%S}

@@ -1,0 +1,82 @@
+"""The files of a run directory besides its checkpoint: ``metrics.csv`` (a row per generation),
+``references.json`` (the reference methods' levels on the run's scenario), the plots
+``convergence.png`` and ``trajectory.png``, and ``summary.json``, written last."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
+from . import checkpoint, conf
+from .agents import heuristic_policy
+from .envs import SystemConfig
+from .evaluation import evaluate, save_trajectory
+from .plotting import plot_curves
+from .provenance import provenance
+from .report.words import METHOD_NAMES
+
+REPORTED = ("aoi", "energy_per_slot", "upload_rate", "return")
+SUMMARY_NAME = "summary.json"  # written last: a run directory that holds it is finished
+REFERENCES_NAME = "references.json"  # the levels of trainer.references on the run's scenario
+
+
+def reference_levels(cfg: DictConfig) -> dict[str, dict[str, float]]:
+    """What ``ris-train algo=<name>`` reports on the run's scenario and evaluation episodes, for
+    each name of ``trainer.references`` (Greedy and Random by default; about a second each on the
+    default scenario): the heuristic as ``conf/algo/<name>.yaml`` defines it, its env settings
+    (Random's random phases, Greedy's AO-RIS) on top of the run's env."""
+    levels = {}
+    for name in cfg.trainer.references:
+        preset = OmegaConf.load(Path(conf.__file__).parent / "algo" / f"{name}.yaml")
+        system = SystemConfig.from_config(OmegaConf.merge(cfg.env, preset.get("env", {})))
+        episodes, seed = cfg.trainer.eval_episodes, cfg.trainer.eval_seed
+        summary, _, _ = evaluate(heuristic_policy(preset.algo, cfg.seed), system, episodes, seed, cfg.device)
+        levels[name] = {key: summary[key] for key in REPORTED}
+    return levels
+
+
+def read_levels(run_dir: Path) -> dict[str, dict[str, float]]:
+    """The reference levels a run wrote (references.json), empty if it has none."""
+    file = Path(run_dir) / REFERENCES_NAME
+    return json.loads(file.read_text()) if file.is_file() else {}
+
+
+def finish(
+    run_dir: Path, name: str, summary: dict, rollout, env, history: list[dict], levels: dict | None = None
+) -> dict:
+    """Write metrics.csv, the plots (with the reference ``levels`` dashed, written to
+    references.json) and, last, summary.json of a finished run (with the code's commit and the date)."""
+    summary = {"algo": name, **summary, **provenance()}
+    run_dir.mkdir(parents=True, exist_ok=True)
+    write_metrics(run_dir, history)
+    save_trajectory(rollout, env, run_dir / "trajectory.png", title=f"{name}: evaluation episode 0")
+    if levels:
+        checkpoint.write_text_atomic(run_dir / REFERENCES_NAME, json.dumps(levels, indent=2))
+    evaluated = [row for row in history if "eval_aoi" in row]
+    panels = {
+        "return": "evaluation return",
+        "aoi": "evaluation average AoI",
+        "energy_per_slot": "evaluation UAV energy per slot (J)",
+    }
+    plot_curves(
+        [row["generation"] for row in evaluated],
+        {label: [row[f"eval_{key}"] for row in evaluated] for key, label in panels.items()},
+        run_dir / "convergence.png",
+        levels={METHOD_NAMES[ref]: [values[key] for key in panels] for ref, values in (levels or {}).items()},
+    )
+    checkpoint.write_text_atomic(run_dir / SUMMARY_NAME, json.dumps(summary, indent=2))
+    return summary
+
+
+def write_metrics(run_dir: Path, history: list[dict]) -> None:
+    """Rewrite metrics.csv from the whole history (columns: the union of the rows' keys)."""
+    columns = list(dict.fromkeys(key for row in history for key in row))
+    text = io.StringIO()
+    writer = csv.DictWriter(text, columns)
+    writer.writeheader()
+    writer.writerows(history)
+    checkpoint.write_text_atomic(run_dir / "metrics.csv", text.getvalue())
