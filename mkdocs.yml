@@ -22,6 +22,7 @@ nav:
       - P-DQN on your own gymnasium env: tutorials/pdqn-custom-env.md
       - The GA collector in your own pipeline: tutorials/compose-pipeline.md
       - Deploy on your own layout: tutorials/deploy-layout.md
+      - Add your own method: tutorials/own-method.md
       - Reproducing the paper's figures: tutorials/reproduce.md
   - Results: results.md
   - Contributing: contributing.md

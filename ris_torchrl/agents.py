@@ -13,15 +13,7 @@ from torchrl.objectives import DQNLoss
 from .learner import Learner
 from .modules import HybridEGreedyModule, make_pddpg_modules, make_pdqn_modules
 from .objectives import PDDPGLoss, PDQNLoss
-from .policies import FixedPolicy, GreedyPolicy, RandomPolicy, RolloutPolicy, TowardDeviceRule
-
-HEURISTICS = {"random": RandomPolicy, "fixed": FixedPolicy, "greedy": GreedyPolicy, "rollout": RolloutPolicy}
-
-
-def heuristic_policy(algo: DictConfig, seed: int):
-    """``env -> policy`` of a non-learning method (``algo.name``), its options read by the policy
-    class itself (``from_config``)."""
-    return HEURISTICS[algo.name].from_config(algo, seed)
+from .policies import TowardDeviceRule
 
 
 @dataclass

@@ -1,24 +1,38 @@
-"""The contract between ``ris-train``'s run harness and a learning method.
+"""The contract between ``ris-train``'s run harness and a method, and how a config names its method.
 
-A method is built from its `ris_torchrl.harness.TrainingRun` (the config, the system, the seed)
-and trains one generation at a time; `TrainingRun.train` runs any method with one skeleton:
-resume, the generations under a progress bar, the divergence guard, evaluation and selection of
-the returned policy, checkpoints, the final files. The off-policy learners
+A method's YAML (``conf/algo/<name>.yaml``, or a user's on Hydra's search path) names its class
+by dotted path in ``algo.method``, and its display name in ``algo.label``. A learning method is
+built from its `ris_torchrl.harness.TrainingRun` (the config, the system, the seed) and trains
+one generation at a time; `TrainingRun.train` runs any method with one skeleton: resume, the
+generations under a progress bar, the divergence guard, evaluation and selection of the
+returned policy, checkpoints, the final files. The off-policy learners
 (`ris_torchrl.loops.offpolicy.OffPolicyMethod`) and hybrid PPO
-(`ris_torchrl.loops.onpolicy.HybridPPOMethod`) implement it.
+(`ris_torchrl.loops.onpolicy.HybridPPOMethod`) implement it. A method that does not learn (a
+heuristic, a planner) is a policy class with ``from_config(algo, seed) -> (env -> policy)``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from typing import Protocol
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol
 
-import torch
-from tensordict import TensorDict
+from omegaconf import DictConfig
+
+if TYPE_CHECKING:  # torch stays unimported for ``ris-report --status``
+    import torch
+    from tensordict import TensorDict
 
 
 class LearningMethod(Protocol):
-    """What the run harness needs of a learning method."""
+    """What the run harness needs of a learning method (built as ``cls(run)``). Its class also
+    declares ``settings`` (``algo.*`` key -> its range, `ris_torchrl.rules`) and may define
+    ``check_config(cfg)`` (checks across settings) and ``runs_on_any_device_count(algo)``."""
+
+    settings: ClassVar[dict[str, Any]]
+
+    @staticmethod
+    def policy_factory(algo: DictConfig, env) -> Callable:
+        """``params -> (env -> policy)`` without a training run: ``ris-eval``'s trained policy."""
 
     def train_generation(self, generation: int) -> tuple[dict, dict[str, float]]:
         """Collect and learn for generation ``generation`` (from 1): its metrics row (with
@@ -41,3 +55,22 @@ class LearningMethod(Protocol):
 
     def progress(self, row: dict) -> dict[str, str]:
         """The progress bar's fields for a generation's row."""
+
+
+def method_class(algo: DictConfig) -> type:
+    """The class ``algo.method`` names (``package.module.Class``, imported here)."""
+    import hydra.utils
+
+    path = algo.get("method")
+    try:
+        return hydra.utils.get_class(path)
+    except Exception as error:  # not a string, no such module or attribute, not a class
+        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise ValueError(
+            f"algo.method={path!r} is invalid: allowed the dotted path of an importable class ({reason})"
+        ) from error
+
+
+def learns(cls: type) -> bool:
+    """Whether the method class trains (a `LearningMethod`) or only acts (``from_config``)."""
+    return hasattr(cls, "train_generation")

@@ -12,12 +12,11 @@ from pathlib import Path
 from omegaconf import DictConfig, OmegaConf
 
 from . import checkpoint, conf
-from .agents import heuristic_policy
 from .envs import SystemConfig
 from .evaluation import evaluate, save_trajectory
+from .method import method_class
 from .plotting import plot_curves
 from .provenance import provenance
-from .report.words import METHOD_NAMES
 
 REPORTED = ("aoi", "energy_per_slot", "upload_rate", "return")
 SUMMARY_NAME = "summary.json"  # written last: a run directory that holds it is finished
@@ -31,10 +30,11 @@ def reference_levels(cfg: DictConfig) -> dict[str, dict[str, float]]:
     (Random's random phases, Greedy's AO-RIS) on top of the run's env."""
     levels = {}
     for name in cfg.trainer.references:
-        preset = OmegaConf.load(Path(conf.__file__).parent / "algo" / f"{name}.yaml")
-        system = SystemConfig.from_config(OmegaConf.merge(cfg.env, preset.get("env", {})))
+        reference = conf.preset(name)
+        system = SystemConfig.from_config(OmegaConf.merge(cfg.env, reference.get("env", {})))
         episodes, seed = cfg.trainer.eval_episodes, cfg.trainer.eval_seed
-        summary, _, _ = evaluate(heuristic_policy(preset.algo, cfg.seed), system, episodes, seed, cfg.device)
+        policy = method_class(reference.algo).from_config(reference.algo, cfg.seed)
+        summary, _, _ = evaluate(policy, system, episodes, seed, cfg.device)
         levels[name] = {key: summary[key] for key in REPORTED}
     return levels
 
@@ -66,7 +66,7 @@ def finish(
         [row["generation"] for row in evaluated],
         {label: [row[f"eval_{key}"] for row in evaluated] for key, label in panels.items()},
         run_dir / "convergence.png",
-        levels={METHOD_NAMES[ref]: [values[key] for key in panels] for ref, values in (levels or {}).items()},
+        levels={conf.method_label(ref): [values[key] for key in panels] for ref, values in (levels or {}).items()},
     )
     checkpoint.write_text_atomic(run_dir / SUMMARY_NAME, json.dumps(summary, indent=2))
     return summary

@@ -20,17 +20,15 @@ import matplotlib
 import torch
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 from tensordict import TensorDict
 
 from . import checkpoint, conf
-from .agents import heuristic_policy
 from .cli import eval_parser
 from .envs import RISUAVEnv, SystemConfig
 from .evaluation import evaluate
 from .harness import TrainingDiverged, TrainingRun
-from .loops import METHODS, POLICY_FACTORIES
-from .report.words import METHOD_NAMES
+from .method import learns, method_class
 from .run_files import REPORTED, SUMMARY_NAME, finish, read_levels, reference_levels
 from .scenarios import with_overrides
 from .settings import check_settings
@@ -39,11 +37,13 @@ conf.register_configs()
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> dict:
-    """Train (or, for a heuristic, evaluate) ``cfg.algo`` and write the run directory; returns the summary."""
+    """Train (or, for a method that does not learn, evaluate) ``cfg.algo`` and write the run
+    directory; returns the summary. The method is the class ``algo.method`` names."""
     run = TrainingRun(cfg, run_dir)
-    if cfg.algo.kind == "heuristic":
-        return run.evaluate_only(heuristic_policy(cfg.algo, cfg.seed))
-    return run.train(METHODS[cfg.algo.kind](run))
+    cls = method_class(cfg.algo)
+    if learns(cls):
+        return run.train(cls(run))
+    return run.evaluate_only(cls.from_config(cfg.algo, cfg.seed))
 
 
 def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
@@ -63,8 +63,11 @@ def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
         return key != "resume" and key not in groups and not key.startswith("hydra.")
 
     given = [o for o in hydra_config.overrides.task if applies(o)]
-    # current defaults < the original run < the other overrides (e.g. trainer.generations=400)
+    # current defaults < the original run < the other overrides (e.g. trainer.generations=400);
+    # the method's settings are the original run's alone (the default algo is another method)
     try:
+        with open_dict(cfg):
+            cfg.algo = original.algo
         merged = OmegaConf.merge(cfg, original, OmegaConf.from_dotlist(given))
     except Exception as error:  # a hand-edited config.yaml that no longer fits the schema
         raise checkpoint.RunFileError(
@@ -159,7 +162,7 @@ def standing(summary: dict, run_dir: Path) -> str:
     """The run's evaluation beside the reference levels of its scenario (references.json), one line each."""
     levels = read_levels(run_dir)
     lines = [f"{'':<10} {'AoI':>8} {'energy per slot (J)':>20} {'return':>10}"]
-    for name, values in {"this run": summary, **{METHOD_NAMES[k]: v for k, v in levels.items()}}.items():
+    for name, values in {"this run": summary, **{conf.method_label(k): v for k, v in levels.items()}}.items():
         lines.append(f"{name:<10} {values['aoi']:>8.2f} {values['energy_per_slot']:>20.1f} {values['return']:>10.1f}")
     return "\n".join(lines)
 
@@ -179,7 +182,8 @@ def check_runs_on(cfg: DictConfig, trained: DictConfig) -> None:
     """``ValueError`` (one line) where a policy cannot run on ``cfg``'s scenario: networks over
     the flat observation have input and output sizes fixed by the device count they were trained with."""
     algo = trained.algo
-    any_count = algo.kind == "ppo" and algo.get("network") == "attention"
+    cls = method_class(algo)
+    any_count = getattr(cls, "runs_on_any_device_count", lambda algo: False)(algo)
     if cfg.env.n_devices != trained.env.n_devices and not any_count:
         raise ValueError(
             f"env.n_devices={cfg.env.n_devices} is invalid for this {algo.name} policy: allowed "
@@ -192,7 +196,7 @@ def trained_policy(state: dict, cfg: DictConfig):
     """``env -> policy``: the deterministic policy a run returned (its checkpoint ``state``, its
     config ``cfg``), built for each env it is given."""
     system = SystemConfig.from_config(cfg.env)
-    make_policy = POLICY_FACTORIES[cfg.algo.kind](cfg.algo, RISUAVEnv(system, batch_size=(1,)))
+    make_policy = method_class(cfg.algo).policy_factory(cfg.algo, RISUAVEnv(system, batch_size=(1,)))
     return make_policy({name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")})
 
 

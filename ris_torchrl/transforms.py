@@ -13,15 +13,19 @@ flat observation ``"candidate_observation"`` (`ris_torchrl.modules.ppo.FlatInput
 observation, the slot / T, each candidate's charging time / t_d and its device's AoI / T, the
 one-hot device of Greedy's candidate). On the way in, the chosen index becomes the env's hybrid
 action of that candidate (as TorchRL's ``ActionDiscretizer`` maps its index to a continuous
-action); the env's own action leaves the specs: only the index is an action.
+action); the env's own action leaves the specs: only the index is an action. A policy trained on
+the transformed env acts on the env itself through `candidate_policy` (what a method's
+evaluation on plain `RISUAVEnv` episodes needs).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from tensordict import TensorDictBase
 from tensordict.utils import NestedKey
 from torchrl.data import Categorical, Composite, OneHot, Unbounded
-from torchrl.envs.transforms import Transform
+from torchrl.envs.transforms import Transform, TransformedEnv
 
 from .envs import RISUAVEnv
 from .envs.ris_uav import PARAMS_PER_DEVICE
@@ -73,6 +77,10 @@ class CandidateActions(Transform):
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         return self.features(next_tensordict)
 
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Write the candidates and ``observation_key`` of the states in ``tensordict`` (outside an env's step)."""
+        return self.features(tensordict)
+
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         return self.features(tensordict_reset)
 
@@ -103,4 +111,20 @@ class CandidateActions(Transform):
         return input_spec
 
 
-__all__ = ["CandidateActions"]
+def candidate_policy(env: RISUAVEnv, policy: Callable[[TensorDictBase], TensorDictBase], **options) -> Callable:
+    """``policy``, an index policy of the transformed env (it reads ``observation_key`` and
+    writes ``action_key``), as a policy of ``env`` itself: the candidates of the state,
+    ``policy``'s index, the env's hybrid action of that candidate. ``options``: the transform's."""
+    transform = CandidateActions(**options)
+    transformed = TransformedEnv(env, transform)  # the transform reads the env's layout and specs
+    features = transform.features  # built while the transform is in ``transformed``
+    del transformed
+
+    def act(tensordict: TensorDictBase) -> TensorDictBase:
+        chosen = transform.inv(policy(features(tensordict)))
+        return tensordict.update(chosen.select(DISCRETE, PARAMS))
+
+    return act
+
+
+__all__ = ["CandidateActions", "candidate_policy"]

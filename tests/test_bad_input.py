@@ -19,8 +19,9 @@ from omegaconf.errors import OmegaConfBaseException
 import ris_torchrl.train as ris_train
 from ris_torchrl import RISUAVEnv, SystemConfig
 from ris_torchrl.checkpoint import RunFileError, load, load_config, locked
+from ris_torchrl.loops import OffPolicyMethod
 from ris_torchrl.report import report
-from ris_torchrl.settings import LEARNER, TRAINER
+from ris_torchrl.settings import TRAINER
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 FIELDS = [field.name for field in dataclasses.fields(SystemConfig)]
@@ -43,7 +44,9 @@ def one_line_naming(error: BaseException, key: str) -> bool:
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     st.sampled_from(
-        [f"env.{name}" for name in FIELDS] + [f"algo.{k}" for k in LEARNER] + [f"trainer.{k}" for k in TRAINER]
+        [f"env.{name}" for name in FIELDS]
+        + [f"algo.{k}" for k in OffPolicyMethod.settings]
+        + [f"trainer.{k}" for k in TRAINER]
     ),
     st.sampled_from(BAD),
 )

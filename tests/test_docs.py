@@ -89,8 +89,9 @@ def test_the_system_model_renders_its_maths_in_headless_chromium(tmp_path):
 
 def test_every_tutorial_script_is_included_by_a_page():
     pages = "\n".join(page.read_text() for page in DOCS.rglob("*.md"))
-    for script in TUTORIALS.glob("*.py"):
-        assert f'--8<-- "docs/tutorials/{script.name}"' in pages, f"no page includes {script.name}"
+    for script in TUTORIALS.rglob("*.py"):
+        name = script.relative_to(TUTORIALS).as_posix()
+        assert f'--8<-- "docs/tutorials/{name}"' in pages, f"no page includes {name}"
 
 
 @pytest.mark.e2e
@@ -128,6 +129,19 @@ def test_deploy_layout(tmp_path):
     assert set(result["levels"]) == {"greedy", "random"}
     trained = OmegaConf.load(tmp_path / "generalist" / "config.yaml")
     assert trained.env.n_devices == 10 and len(tutorial["LAYOUT"]) == 12 and trained.algo.name == "generalist"
+
+
+@pytest.mark.e2e  # a sweep of two seeds, a resume and a report, in subprocesses (about 30 s)
+def test_own_method(tmp_path):
+    """The tutorial's method, in a directory outside the package, runs through ``ris-train -m``,
+    ``resume=`` and ``ris-report`` with the reference levels, shown by its own display name."""
+    result = load("own_method.py")["main"](tmp_path, quick=True)
+    with (result["report"] / "results.csv").open() as stream:
+        rows = [(row["algo.name"], row["algo.label"], row["n"]) for row in csv.DictReader(stream)]
+    assert rows == [("candidate_dqn", "DQN over Greedy's candidates", "2")]
+    with (result["resumed"] / "metrics.csv").open() as stream:
+        assert [int(row["generation"]) for row in csv.DictReader(stream)] == [1, 2, 3, 4, 5]  # 3, then 2 more
+    assert set(json.loads((result["resumed"] / "references.json").read_text())) == {"greedy", "random"}
 
 
 def test_custom_scenario_page_code_runs():

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import shutil
+from pathlib import Path
 
 import pytest
 import torch
@@ -23,6 +24,9 @@ from ris_torchrl.modules.layout import HybridActionLayout
 from ris_torchrl.modules.ppo import LOG_PROB_KEYS
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
+
+
+OWN_METHOD = Path(__file__).parents[1] / "docs" / "tutorials" / "own_method"
 
 
 def config(*overrides: str):
@@ -101,6 +105,8 @@ RESUMED_RUNS = {
     "hppo_candidates": ["algo=hppo_candidates", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "generalist": ["algo=generalist", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "ipdqn": ["algo=ipdqn"],
+    # a method from outside the package: the "Add your own method" tutorial's
+    "candidate_dqn": ["algo=candidate_dqn", f"hydra.searchpath=[file://{OWN_METHOD}/conf]"],
 }
 
 
@@ -109,7 +115,9 @@ RESUMED_RUNS = {
 def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypatch, algo):
     """The checkpoint of generation 2 (copied aside during an uninterrupted 4-generation run),
     resumed, reproduces that run's metrics and summary value for value (every loop, through
-    the harness); the returned policy is the one of the best validation return."""
+    the harness, and a method of a user's); the returned policy is the one of the best
+    validation return."""
+    monkeypatch.syspath_prepend(str(OWN_METHOD))  # candidate_dqn.py, importable as a user's would be
     overrides = [*RESUMED_RUNS[algo], "trainer.generations=4", "trainer.eval_every=1"]
     save = checkpoint.save_atomic
 

@@ -94,7 +94,8 @@ def test_report_combines_sweeps_and_cli(tmp_path, capsys):
     assert "6 of 6 runs finished" in capsys.readouterr().out  # b, seed 2 is in the second part
     assert "Missing runs" not in (tmp_path / "out" / "results.md").read_text()
     rows = list((tmp_path / "out" / "results.csv").read_text().splitlines())
-    assert rows[1].startswith("b,3,12.0,")  # b: seeds 0, 1 (first sweep) and 2 (second)
+    assert rows[0].startswith("algo.name,algo.label,n,")  # the label: the name, these configs have none
+    assert rows[1].startswith("b,b,3,12.0,")  # b: seeds 0, 1 (first sweep) and 2 (second)
 
 
 def test_report_writes_each_seed_and_welch_tests_against_the_reference(tmp_path):

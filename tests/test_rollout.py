@@ -88,7 +88,7 @@ def test_rollout_scores_no_slot_past_the_episode_end():
 
 def test_rollout_refuses_bad_options():
     env = RISUAVEnv(SystemConfig(), batch_size=(1,), seed=0)
-    with pytest.raises(ValueError, match="horizon=0 is invalid: allowed an integer >= 1"):
+    with pytest.raises(ValueError, match=r"horizon=0 is invalid: allowed an integer in \[1, 1000000\]"):
         RolloutPolicy(env, horizon=0)
     with pytest.raises(ValueError, match="score='energy' is invalid: allowed one of reward, aoi"):
         RolloutPolicy(env, score="energy")

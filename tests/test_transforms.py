@@ -16,7 +16,7 @@ from torchrl.objectives.value import GAE
 
 from ris_torchrl.envs import RISUAVEnv, SystemConfig
 from ris_torchrl.policies import GreedyPolicy, RandomPolicy
-from ris_torchrl.transforms import CandidateActions
+from ris_torchrl.transforms import CandidateActions, candidate_policy
 
 SMALL = SystemConfig(n_devices=5, n_slots=40)
 EVAL_SEED = 123
@@ -65,6 +65,18 @@ def test_candidate_zero_is_greedys_action_step_for_step():
     assert torch.equal(chosen["next", "reward"], greedy["next", "reward"])
     assert torch.equal(chosen["next", "uav_position"], greedy["next", "uav_position"])
     assert not torch.equal(other["next", "reward"], greedy["next", "reward"])
+
+
+def test_base_policy_acts_on_the_env_itself():
+    """`candidate_policy`: an index policy of the transformed env, acting on the
+    `RISUAVEnv` itself, is the candidate it picks: candidate 0 is Greedy, reward for reward."""
+    base, reference = (RISUAVEnv(SMALL, batch_size=(4,), seed=EVAL_SEED) for _ in range(2))
+    policy = candidate_policy(base, always(0))
+    with torch.no_grad():
+        acted = base.rollout(SMALL.n_slots, policy, break_when_any_done=False)
+        greedy = reference.rollout(SMALL.n_slots, GreedyPolicy(reference), break_when_any_done=False)
+    assert torch.equal(acted["next", "reward"], greedy["next", "reward"])
+    assert torch.equal(acted["next", "uav_position"], greedy["next", "uav_position"])
 
 
 def levels() -> tuple[float, float]:

@@ -1,6 +1,10 @@
 """The Hydra configs of ``ris-train``: the YAML groups in this package and the structured
 ``env`` schema (every `SystemConfig` field, typed and validated)."""
 
+from pathlib import Path
+
+from omegaconf import DictConfig, OmegaConf
+
 # (group, name) of the structured config: ``conf/config.yaml``'s ``env: system``, `SystemConfig`
 SYSTEM_SCHEMA = ("env", "system")
 
@@ -13,3 +17,19 @@ def register_configs() -> None:
 
     group, name = SYSTEM_SCHEMA
     ConfigStore.instance().store(group=group, name=name, node=SystemConfig)
+
+
+def preset(name: str) -> DictConfig:
+    """``conf/algo/<name>.yaml`` of the package as written (its ``algo`` and ``env`` entries; a
+    heuristic's YAML has no defaults list to compose)."""
+    return OmegaConf.load(Path(__file__).parent / "algo" / f"{name}.yaml")
+
+
+def method_label(name: str) -> str:
+    """The display name (``algo.label``) of the package's method ``name``; ``name`` itself for
+    a method that is not in the package."""
+    file = Path(__file__).parent / "algo" / f"{name}.yaml"
+    if not file.is_file():
+        return name
+    config = OmegaConf.load(file)
+    return OmegaConf.select(config, "algo.label") or OmegaConf.select(config, "label") or name

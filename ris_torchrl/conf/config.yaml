@@ -46,22 +46,7 @@ hydra:
         ris-report <sweep dir>                    a sweep's tables, tests and figures (ris-report --help)
 
       == Methods (algo=) ==
-        ipdqn            AO-IPDQN, the paper's method: P-DQN + prioritised replay + a GA population of actors
-        gapdqn           AO-GAPDQN: AO-IPDQN without prioritised replay
-        pdqn             AO-PDQN: P-DQN alone, uniform replay
-        pddpg            AO-PDDPG: parameterised DDPG, uniform replay
-        mpdqn            AO-IPDQN with the multi-pass critic of MP-DQN (beyond the paper)
-        dqn              DQN over the scheduled device, rule-based move and charge (beyond the paper)
-        ipdqn_no_eh      AO-IPDQN with energy harvesting off (the E_max figure's ablation)
-        ipdqn_literal    AO-IPDQN with every learning deviation switched back to the paper's choice
-        hppo             hybrid PPO on the env's action: categorical device, bounded Gaussian parameters
-        hppo_candidates  PPO choosing among Greedy's candidate actions, started at Greedy (best learner)
-        generalist       the same with attention over the devices, trained on random layouts: any layout, any device count
-        random           the paper's Random: uniform device, move and charging time, random phases
-        fixed            the paper's Fixed: a diagonal flight, round-robin schedule, fixed phases
-        greedy           Greedy: fly to where the oldest ready device can upload (beyond the paper)
-        rollout          rollout planner over Greedy's candidates; simulates at decision time (not a learner)
-
+      $METHODS
       == Configuration groups (group=option) ==
       $APP_CONFIG_GROUPS
 

@@ -19,6 +19,7 @@ from ..envs import RISUAVEnv
 from ..harness import TrainingRun
 from ..objectives import learning_reward
 from ..replay import make_replay_buffer
+from ..rules import BOOLEAN, GAMMA, GRAD_CLIP, HIDDEN_SIZES, REWARD_SCALE, check, integer, nullable, number, one_of
 
 
 def policy_with_params(agent: Agent, params: dict):
@@ -91,6 +92,57 @@ class OffPolicyMethod:
     `ris_torchrl.method.LearningMethod`: one generation is every individual (or env) playing one
     episode, stored with the learning reward, then ``trainer.updates_per_generation`` gradient
     steps (Eqs. 34-37) once the buffer holds ``trainer.learning_starts`` transitions."""
+
+    settings = {
+        "kind": one_of("pdqn", "pddpg", "dqn"),
+        "population": ((lambda v: v == 0 or integer(2, 4096)[0](v)), "0 (no GA) or an integer in [2, 4096]"),
+        "prioritized": BOOLEAN,
+        "multipass": BOOLEAN,
+        "actor_lr": number(0),
+        "critic_lr": number(0, low_open=True),
+        "hidden_sizes": HIDDEN_SIZES,
+        "gamma": GAMMA,
+        "n_steps": integer(1, 1024),
+        "reward_scale": REWARD_SCALE,
+        "aoi_shaping": BOOLEAN,
+        "tau": number(0, 1, low_open=True),
+        "alpha": number(0),
+        "beta": number(0, 1),
+        "eps_init": number(0, 1),
+        "eps_end": number(0, 1),
+        "param_noise_std": number(0),
+        "explore_params": one_of("actor", "uniform"),
+        "initial_delta": nullable(number(0)),
+        "population_init_std": number(0, low_open=True),
+        "mutation_rate": number(0, 1),
+        "mutation_scale": number(0),
+        "mutation_fraction": number(0, 1),
+        "grad_clip": GRAD_CLIP,
+        "inverting_gradients": BOOLEAN,
+        "actor_trains": one_of("charge", "all"),
+        "actor_blocks": one_of("all", "taken"),
+    }
+
+    @staticmethod
+    def check_config(cfg: DictConfig) -> None:
+        """The checks across settings: a GA population needs a P-DQN critic; eps_end <= eps_init;
+        the initial charging time within the slot."""
+        algo, t_d = cfg.algo, cfg.env.t_d
+        if algo.population and algo.kind != "pdqn":
+            raise ValueError(
+                f"algo.population={algo.population!r} is invalid with algo.kind={algo.kind}: allowed 0 "
+                "(the GA population needs a P-DQN critic to pick the devices)"
+            )
+        check("algo.eps_end", algo.eps_end, (lambda v: v <= algo.eps_init, f"[0, algo.eps_init={algo.eps_init!r}]"))
+        if algo.initial_delta is not None:
+            check("algo.initial_delta", algo.initial_delta, (lambda v: v <= t_d, f"null or [0, env.t_d={t_d}]"))
+
+    @staticmethod
+    def runs_on_any_device_count(algo: DictConfig) -> bool:
+        """Never: the networks' input and output sizes are fixed by the device count."""
+        return False
+
+    policy_factory = staticmethod(policy_factory)
 
     def __init__(self, run: TrainingRun):
         self.algo, self.trainer = run.algo, run.trainer

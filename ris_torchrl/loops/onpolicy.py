@@ -19,6 +19,7 @@ from torchrl.objectives import ClipPPOLoss
 
 from .. import checkpoint
 from ..envs import RISUAVEnv
+from ..envs.config import PHASE_CONTROLLERS
 from ..harness import TrainingRun
 from ..modules.attention import DEVICE_FEATURES, DeviceHybridNet, PointerLogits, PooledValue, Tokens
 from ..modules.layout import HybridActionLayout
@@ -34,6 +35,7 @@ from ..modules.ppo import (
 )
 from ..objectives import HybridPPOLoss, learning_reward
 from ..policies import GreedyCandidates
+from ..rules import BIG, BOOLEAN, GAMMA, GRAD_CLIP, HIDDEN_SIZES, REWARD_SCALE, check, integer, nullable, number, one_of
 
 
 @dataclass
@@ -116,7 +118,7 @@ def _attention_modules(algo: DictConfig, env: EnvBase):
 def policy_factory(algo: DictConfig, env: EnvBase | None = None):
     """``params -> (env -> policy)``: the deterministic hybrid PPO policy with the ``"actor"``
     parameters of ``params``, built for each evaluation env (its batch and layout). ``env`` is
-    not needed here; it keeps the signature of the off-policy factory (``POLICY_FACTORIES``)."""
+    not needed here; it keeps the signature of `ris_torchrl.method.LearningMethod.policy_factory`."""
 
     def make(params: dict):
         def on(env):
@@ -158,9 +160,49 @@ def ppo_update(loss: ClipPPOLoss, optimizer, data, algo: DictConfig, generator: 
 
 
 class HybridPPOMethod:
-    """Hybrid PPO (``algo.kind=ppo``) as a `ris_torchrl.method.LearningMethod`: one generation is
-    ``trainer.envs`` whole episodes of the stochastic policy (phase ``algo.train_phase``), GAE,
-    then `ppo_update`; the learning rate annealed linearly to zero over the budget."""
+    """Hybrid PPO as a `ris_torchrl.method.LearningMethod`: one generation is ``trainer.envs``
+    whole episodes of the stochastic policy (phase ``algo.train_phase``), GAE, then
+    `ppo_update`; the learning rate annealed linearly to zero over the budget."""
+
+    settings = {
+        "action": one_of("hybrid", "candidates"),
+        "greedy_prior": number(-BIG, BIG),
+        "train_phase": nullable(one_of(*PHASE_CONTROLLERS)),
+        "network": one_of("mlp", "attention"),
+        "hidden_sizes": HIDDEN_SIZES,
+        "embed_dim": integer(1, 4096),
+        "heads": integer(1, 64),
+        "attention_layers": integer(1, 16),
+        "value_dim": integer(1, 4096),
+        "value_layers": integer(1, 8),
+        "init_std": number(0, low_open=True),
+        "lr": number(0),
+        "anneal_lr": BOOLEAN,
+        "epochs": integer(1, 1000),
+        "minibatch_size": integer(1),
+        "clip_epsilon": number(0, 1, low_open=True),
+        "entropy_coeff": number(0),
+        "param_entropy_coeff": number(0),
+        "critic_coeff": number(0),
+        "grad_clip": GRAD_CLIP,
+        "gamma": GAMMA,
+        "lmbda": number(0, 1),
+        "reward_scale": REWARD_SCALE,
+        "aoi_shaping": BOOLEAN,
+    }
+
+    @staticmethod
+    def check_config(cfg: DictConfig) -> None:
+        """The checks across settings: the attention heads divide the embedding."""
+        if cfg.algo.embed_dim % cfg.algo.heads:
+            check("algo.heads", cfg.algo.heads, (lambda v: False, f"a divisor of algo.embed_dim={cfg.algo.embed_dim}"))
+
+    @staticmethod
+    def runs_on_any_device_count(algo: DictConfig) -> bool:
+        """The attention network runs on any device count; the MLP's sizes are fixed by it."""
+        return algo.network == "attention"
+
+    policy_factory = staticmethod(policy_factory)
 
     def __init__(self, run: TrainingRun):
         cfg, system, algo, trainer = run.cfg, run.system, run.algo, run.trainer

@@ -19,6 +19,7 @@ from torch import nn
 from ..envs.channels import distance, mean_rate, serving_ris, with_height
 from ..envs.energy import max_endurance_speed
 from ..envs.ris_uav import PARAMS_PER_DEVICE, RISUAVEnv
+from ..rules import BOOLEAN, check, one_of
 
 ACTION_KEYS = [("action", "discrete"), ("action", "params")]
 GREEDY_SCHEDULES = ("ready", "target")
@@ -64,6 +65,8 @@ class _HeuristicPolicy(TensorDictModuleBase):
     def options(algo, seed: int) -> dict:
         """The constructor's keyword arguments from a method's config: none by default."""
         return {}
+
+    settings: dict = {}  # algo.* key -> its allowed range (ris_torchrl.rules), checked before a run
 
     def _write(self, tensordict: TensorDictBase, scheduled, move, delta) -> TensorDictBase:
         """Write the action that flies ``move`` (m, in [-a_max, a_max]^2) in the env's move frame."""
@@ -158,6 +161,7 @@ class GreedyPolicy(_HeuristicPolicy):
     """
 
     in_keys = ["uav_position", "aoi", "energy"]
+    settings = {"ris_waypoint": BOOLEAN, "schedule": one_of(*GREEDY_SCHEDULES)}
 
     @staticmethod
     def options(algo, seed: int) -> dict:
@@ -167,8 +171,7 @@ class GreedyPolicy(_HeuristicPolicy):
         super().__init__(env)
         if not margin >= 1.0:
             raise ValueError(f"margin={margin} is invalid: allowed >= 1")
-        if schedule not in GREEDY_SCHEDULES:
-            raise ValueError(f"schedule={schedule!r} is invalid: allowed one of {', '.join(GREEDY_SCHEDULES)}")
+        check("schedule", schedule, self.settings["schedule"])
         self.margin, self.ris_waypoint, self.schedule = margin, ris_waypoint, schedule
 
     def _upload_time(self, position: torch.Tensor) -> torch.Tensor:

@@ -7,6 +7,7 @@ import torch
 from tensordict import TensorDictBase
 
 from ..envs.ris_uav import RISUAVEnv
+from ..rules import check, integer, one_of
 from .heuristics import GreedyCandidates, GreedyPolicy, _HeuristicPolicy
 
 ROLLOUT_SCORES = ("reward", "aoi")
@@ -27,6 +28,7 @@ class RolloutPolicy(_HeuristicPolicy):
     """
 
     in_keys = list(STATE_KEYS)
+    settings = {"horizon": integer(1, 10**6), "samples": integer(1, 65536), "score": one_of(*ROLLOUT_SCORES)}
 
     @staticmethod
     def options(algo, seed: int) -> dict:
@@ -42,12 +44,8 @@ class RolloutPolicy(_HeuristicPolicy):
         margin: float = 2.0,
     ):
         super().__init__(env)
-        if not (isinstance(horizon, int) and horizon >= 1):
-            raise ValueError(f"horizon={horizon!r} is invalid: allowed an integer >= 1")
-        if not (isinstance(samples, int) and samples >= 1):
-            raise ValueError(f"samples={samples!r} is invalid: allowed an integer >= 1")
-        if score not in ROLLOUT_SCORES:
-            raise ValueError(f"score={score!r} is invalid: allowed one of {', '.join(ROLLOUT_SCORES)}")
+        for name, value in (("horizon", horizon), ("samples", samples), ("score", score)):
+            check(name, value, self.settings[name])
         self.horizon, self.samples, self.score, self.margin = horizon, samples, score, margin
         self.candidates = GreedyCandidates(env, margin=margin)
         self.generator = torch.Generator(device=env.device)

@@ -84,7 +84,8 @@ def report_keys(settings: dict) -> tuple[list[str], str | None, list[str]]:
 def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
     """Write ``results.csv``, ``results.md``, ``seeds.csv``, the tests against ``report.reference``
     and the figures of the sweeps into ``out``; returns the table rows."""
-    settings = OmegaConf.to_container(sweep_config(sweep_dirs[0]).get("report") or {})
+    block = sweep_config(sweep_dirs[0]).get("report")  # none for a sweep without an experiment
+    settings = OmegaConf.to_container(block) if block else {}
     series, x, keys = report_keys(settings)
     for figure in settings.get("figures", ["bars"]):
         if figure not in FIGURES:
@@ -165,7 +166,8 @@ def redraw(directory: Path, experiment: str) -> list[str]:
     path = resources.files("ris_torchrl") / "conf" / "experiment" / f"{experiment}.yaml"
     if not path.is_file():
         raise FileNotFoundError(f"no conf/experiment/{experiment}.yaml: name the experiment with --experiment")
-    settings = OmegaConf.to_container(OmegaConf.load(str(path)).get("report") or {})
+    block = OmegaConf.load(str(path)).get("report")
+    settings = OmegaConf.to_container(block) if block else {}
     _, _, keys = report_keys(settings)
     with (directory / "results.csv").open() as stream:
         rows = [{key: _number(value) for key, value in row.items()} for row in csv.DictReader(stream)]

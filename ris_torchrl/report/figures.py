@@ -9,12 +9,13 @@ import numpy as np
 import torch
 from matplotlib.ticker import FormatStrFormatter, LogLocator
 
+from ..conf import method_label
 from ..envs import SystemConfig, device_layout
 from ..plotting import plot_trajectories, save_figure
 from .runs import Run, common_generations
 from .stats import summarize
 from .tables import format_value
-from .words import AXIS_WORDS, METHOD_NAMES
+from .words import AXIS_WORDS
 
 PANELS = {"aoi": "average AoI (slots)", "energy_per_slot": "UAV energy per slot (J)"}
 CURVES = {
@@ -29,17 +30,28 @@ def axis_label(key: str, given: str | None = None) -> str:
     return given or AXIS_WORDS.get(key, key)
 
 
-def _word(key: str, value) -> str:
-    """A config value as a figure shows it: a method by its name, anything else formatted."""
-    return METHOD_NAMES.get(value, value) if key == "algo.name" else format_value(value)
+def row_names(rows: list[dict]) -> dict[str, str]:
+    """``algo.name`` -> the method's display name: the rows' ``algo.label`` (the package's for
+    results written before runs recorded it)."""
+    return {
+        row["algo.name"]: row.get("algo.label") or method_label(row["algo.name"]) for row in rows if "algo.name" in row
+    }
 
 
-def _label(keys: list[str], values: tuple, among: list[tuple] | None = None) -> str:
-    """``values`` as a legend label; with ``among`` (all groups' values), only the varying keys."""
+def run_names(groups: dict[tuple, list[Run]]) -> dict[str, str]:
+    """``algo.name`` -> the method's display name: the runs' ``algo.label`` (or the package's)."""
+    runs = [run for members in groups.values() for run in members]
+    return {run.value("algo.name"): run.value("algo.label") or method_label(run.value("algo.name")) for run in runs}
+
+
+def _label(keys: list[str], values: tuple, among: list[tuple] | None = None, names: dict | None = None) -> str:
+    """``values`` as a legend label (a method by its display name in ``names``); with ``among``
+    (all groups' values), only the varying keys."""
     pairs = list(zip(keys, values))
     if among is not None:
         pairs = [pair for i, pair in enumerate(pairs) if len({g[i] for g in among}) > 1] or pairs[:1]
-    text = [(key, _word(key, v)) for key, v in pairs]
+    names = names or {}
+    text = [(key, names.get(v, v) if key == "algo.name" else format_value(v)) for key, v in pairs]
     if len(text) == 1:
         return text[0][1]
     return ", ".join(f"{AXIS_WORDS.get(key, key.split('.')[-1])} {value}" for key, value in text)
@@ -47,8 +59,9 @@ def _label(keys: list[str], values: tuple, among: list[tuple] | None = None) -> 
 
 def _series(rows: list[dict], series_keys: list[str]) -> dict[str, list[dict]]:
     grouped: dict[str, list[dict]] = {}
+    names = row_names(rows)
     for row in rows:
-        grouped.setdefault(_label(series_keys, tuple(row[k] for k in series_keys)), []).append(row)
+        grouped.setdefault(_label(series_keys, tuple(row[k] for k in series_keys), names=names), []).append(row)
     return grouped
 
 
@@ -74,12 +87,13 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | Non
     """Grouped bars of AoI and energy per x category (one bar per series), 95 % CI error bars."""
     series_keys = [k for k in keys if k != x]
     series = _series(rows, series_keys) if series_keys else {"": rows}
-    categories = list(dict.fromkeys(_label([x], (row[x],)) for row in rows))
+    names = row_names(rows)
+    categories = list(dict.fromkeys(_label([x], (row[x],), names=names) for row in rows))
     fig, axes = plt.subplots(1, len(PANELS), figsize=(max(4.0, 0.8 * len(categories)) * 2, 3.6))
     width = 0.8 / len(series)
     for ax, (metric, label) in zip(axes, PANELS.items()):
         for k, (name, members) in enumerate(series.items()):
-            at = {_label([x], (row[x],)): row for row in members}
+            at = {_label([x], (row[x],), names=names): row for row in members}
             positions = [i + (k - (len(series) - 1) / 2) * width for i, c in enumerate(categories) if c in at]
             chosen = [at[c] for c in categories if c in at]
             ax.bar(
@@ -129,12 +143,13 @@ def convergence(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> P
     if not curves:
         return None
     fig, axes = plt.subplots(1, len(CURVES), figsize=(13, 3.6))
+    names = run_names(groups)
     for (group, (generations, evaluations)), style in zip(curves.items(), line_styles(list(curves))):
         for ax, (column, label) in zip(axes, CURVES.items()):
             stats = [summarize([curve[g][column] for curve in evaluations]) for g in generations]
             mean = np.array([s["mean"] for s in stats])
             ci = _ci([s["ci95"] for s in stats])
-            ax.plot(generations, mean, lw=1.4, label=_label(keys, group, list(groups)), **style)
+            ax.plot(generations, mean, lw=1.4, label=_label(keys, group, list(groups), names), **style)
             ax.fill_between(generations, mean - ci, mean + ci, alpha=0.2, facecolor=style["color"])
             ax.set(xlabel="generation", ylabel=label)
             ax.grid(alpha=0.3)
@@ -144,10 +159,10 @@ def convergence(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> P
 
 def trajectory(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> Path:
     """The first evaluation episode's UAV path of each group's lowest-seed run, on one map."""
-    paths, uploads = {}, {}
+    paths, uploads, names = {}, {}, run_names(groups)
     for group, members in groups.items():
         path, done = min(members, key=lambda r: r.config.seed).trajectory()
-        name = _label(keys, group, list(groups))
+        name = _label(keys, group, list(groups), names)
         paths[name], uploads[name] = torch.tensor(path), torch.tensor(done)
     config = SystemConfig.from_config(next(iter(groups.values()))[0].config.env)
     return plot_trajectories(

@@ -19,6 +19,8 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
+from ..method import learns as method_learns
+from ..method import method_class
 from .runs import asks_for, expected_runs, run_overrides, sweep_config
 
 FINISHED, RUNNING, INTERRUPTED, NOT_STARTED = "finished", "running", "interrupted", "not started"
@@ -68,7 +70,7 @@ def run_status(directory: Path, overrides: dict[str, str]) -> RunStatus:
     """The state of one run directory (see the module docstring)."""
     config_file = directory / "config.yaml"
     config = OmegaConf.load(config_file) if config_file.is_file() else OmegaConf.create()
-    learns = OmegaConf.select(config, "algo.kind") != "heuristic"
+    learns = "algo" in config and method_learns(method_class(config.algo))
     budget = int(OmegaConf.select(config, "trainer.generations") or 0) if learns else 0
     started = directory / ".hydra" / "config.yaml"  # Hydra writes it when the job starts
     since = started.stat().st_mtime if started.is_file() else None

@@ -35,10 +35,13 @@ def group_runs(runs: list[Run], keys: list[str], hints: dict[str, list[str]]) ->
 
 
 def results_table(groups: dict[tuple, list[Run]], keys: list[str]) -> list[dict]:
-    """One row per group: its key values, the number of seeds n, and each metric's mean, std and ci95."""
+    """One row per group: its key values (and the method's display name ``algo.label``, where
+    the runs are grouped by method), the number of seeds n, and each metric's mean, std and ci95."""
     rows = []
     for group, members in groups.items():
         row = dict(zip(keys, group))
+        if "algo.name" in keys:
+            row["algo.label"] = members[0].value("algo.label") or row["algo.name"]
         row["n"] = len(members)
         for metric in SUMMARY_COLUMNS:
             stats = summarize([run.summary[metric] for run in members if metric in run.summary])

@@ -1,5 +1,5 @@
-"""The words the figures and printouts use: a config path as its quantity, a method by its name
-in the tables (no torch, no matplotlib: ``ris-train``'s printout and the report share them)."""
+"""The words the figures use for a config path (no torch, no matplotlib); a method's display name
+is its config's ``algo.label``."""
 
 AXIS_WORDS = {
     "algo.name": "method",
@@ -11,21 +11,4 @@ AXIS_WORDS = {
     "env.phase": "RIS phase controller",
     "algo.actor_lr": "actor learning rate",
     "algo.critic_lr": "critic learning rate",
-}
-METHOD_NAMES = {
-    "ipdqn": "AO-IPDQN",
-    "gapdqn": "AO-GAPDQN",
-    "pdqn": "AO-PDQN",
-    "pddpg": "AO-PDDPG",
-    "mpdqn": "AO-IPDQN, MP-DQN critic",
-    "dqn": "DQN",
-    "ipdqn_no_eh": "AO-IPDQN without EH",
-    "ipdqn_literal": "AO-IPDQN, paper-literal",
-    "hppo": "hybrid PPO",
-    "hppo_candidates": "PPO over Greedy's candidates",
-    "generalist": "PPO generalist (attention, random layouts)",
-    "random": "Random",
-    "fixed": "Fixed",
-    "greedy": "Greedy",
-    "rollout": "rollout planner",
 }

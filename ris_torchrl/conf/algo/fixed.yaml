@@ -1,7 +1,8 @@
 # @package _global_
-# Fixed: diagonal at the maximum-endurance speed, delta = 0.5 s, round-robin, phases pi/2 (the paper's Fixed).
+# The paper's Fixed: a diagonal flight, round-robin schedule, fixed phases.
 algo:
   name: fixed
-  kind: heuristic
+  method: ris_torchrl.policies.FixedPolicy
+  label: Fixed
 env:
   phase: fixed

@@ -3,4 +3,5 @@ defaults:
   - ipdqn
   - _self_
 name: gapdqn
+label: AO-GAPDQN
 prioritized: false

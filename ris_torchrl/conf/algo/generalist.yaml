@@ -1,4 +1,5 @@
 # @package _global_
+# PPO over Greedy's candidates with attention over the devices, trained on random layouts: any layout and device count.
 # One policy for every layout (beyond the paper): PPO over Greedy's candidate actions with the
 # attention network over per-device tokens (algo.network=attention), trained on a new random
 # device layout every episode from random starts; validation and evaluation episodes draw their
@@ -9,6 +10,7 @@ defaults:
   - _self_
 algo:
   name: generalist
+  label: PPO generalist (attention, random layouts)
   network: attention
   epochs: 4                 # half of hppo's: the per-token networks cost about 3x the MLP's per sample
   value_dim: 64             # the value's width (16: it stayed at Greedy's level on the random layouts, docs/agents.md)

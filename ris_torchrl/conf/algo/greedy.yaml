@@ -1,8 +1,9 @@
 # @package _global_
-# Greedy: fly to where the oldest ready device can upload, schedule, charge (beyond the paper).
+# Greedy: fly to where the oldest ready device can upload (beyond the paper).
 algo:
   name: greedy
-  kind: heuristic
+  method: ris_torchrl.policies.GreedyPolicy
+  label: Greedy
   ris_waypoint: true   # false: always fly toward the target device, never to its serving RIS
   schedule: ready      # ready: the oldest device that can upload after the move; target: the target itself
 env:

@@ -1,4 +1,5 @@
 # @package _global_
+# Hybrid PPO on the env's action: categorical device, bounded Gaussian parameters (beyond the paper).
 # Hybrid PPO (beyond the paper): a categorical device and tanh-bounded Gaussian parameters from one
 # policy network (H-PPO), TorchRL's ClipPPOLoss with the unused blocks masked, GAE, a Collector over
 # `trainer.envs` whole episodes per generation (docs/agents.md, "Hybrid PPO").
@@ -6,7 +7,8 @@ defaults:
   - override /trainer: ppo   # its own budget (trainer=smoke on the command line still wins)
 algo:
   name: hppo
-  kind: ppo
+  method: ris_torchrl.loops.HybridPPOMethod
+  label: hybrid PPO
   action: hybrid            # hybrid: the env's (device, move, charge); candidates: one of Greedy's candidate actions
   greedy_prior: 0.0         # candidates: fixed logit bias on Greedy's own action (0: none)
   train_phase: optimal      # phase controller in training (null: env.phase); evaluation uses env.phase

@@ -1,6 +1,8 @@
-# AO-IPDQN (the paper's method): P-DQN + prioritised replay + a GA population of actors.
+# AO-IPDQN, the paper's method: P-DQN + prioritised replay + a GA population of actors.
 name: ipdqn
-kind: pdqn               # pdqn | pddpg | heuristic
+method: ris_torchrl.loops.OffPolicyMethod
+label: AO-IPDQN
+kind: pdqn               # pdqn | pddpg | dqn: the critic (and the actor) of OffPolicyMethod
 population: 10           # psi; 0 = no GA
 prioritized: true
 multipass: false

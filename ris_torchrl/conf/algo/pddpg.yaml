@@ -3,6 +3,7 @@ defaults:
   - ipdqn
   - _self_
 name: pddpg
+label: AO-PDDPG
 kind: pddpg
 population: 0
 prioritized: false

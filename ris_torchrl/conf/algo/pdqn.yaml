@@ -3,5 +3,6 @@ defaults:
   - ipdqn
   - _self_
 name: pdqn
+label: AO-PDQN
 population: 0
 prioritized: false

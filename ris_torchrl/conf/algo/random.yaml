@@ -1,7 +1,8 @@
 # @package _global_
-# Random: uniform device, move and charging time; random phases (the paper's Random).
+# The paper's Random: uniform device, move and charging time, random phases.
 algo:
   name: random
-  kind: heuristic
+  method: ris_torchrl.policies.RandomPolicy
+  label: Random
 env:
   phase: random

@@ -1,0 +1,83 @@
+"""The allowed ranges of settings, as ``(check, words)`` pairs: ``check(value)`` is True inside
+the range, ``words`` says it in the one-line error. A method declares its ``algo.*`` settings
+with these beside its code (its ``settings`` class attribute); `ris_torchrl.settings` checks them."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+Rule = tuple[Callable[[Any], bool], str]
+BIG = 1e30
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def integer(low: int, high: int | None = None) -> Rule:
+    """An integer in [low, high] (no upper bound when ``high`` is None)."""
+    words = f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]"
+    return (
+        lambda v: isinstance(v, int) and not isinstance(v, bool) and low <= v and (high is None or v <= high),
+        words,
+    )
+
+
+def number(low: float, high: float = BIG, *, low_open: bool = False, high_open: bool = False) -> Rule:
+    """A finite number between ``low`` and ``high``, each end closed unless ``*_open``."""
+
+    def ok(v):
+        if not _number(v):
+            return False
+        return (v > low if low_open else v >= low) and (v < high if high_open else v <= high)
+
+    words = f"a number in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+    return ok, words
+
+
+def one_of(*options: str) -> Rule:
+    return (lambda v: v in options), f"one of {', '.join(options)}"
+
+
+def nullable(rule: Rule) -> Rule:
+    """``rule``'s range or null."""
+    check, words = rule
+    return (lambda v: v is None or check(v)), f"null or {words}"
+
+
+def sizes(low: int = 1, high: int = 65536) -> Rule:
+    """A non-empty list of integers in [low, high] (hidden layer sizes)."""
+    check, words = integer(low, high)
+    return (
+        lambda v: isinstance(v, (list, tuple)) and len(v) > 0 and all(check(n) for n in v),
+        f"a non-empty list of integers in [{low}, {high}]",
+    )
+
+
+def names(*options: str) -> Rule:
+    """A list whose every item is one of ``options``."""
+    return (lambda v: isinstance(v, list) and all(name in options for name in v)), f"a list of {', '.join(options)}"
+
+
+def with_words(rule: Rule, words: str) -> Rule:
+    """``rule`` with its range said as ``words``."""
+    return rule[0], words
+
+
+BOOLEAN: Rule = ((lambda v: isinstance(v, bool)), "true or false")
+SEED = integer(0, 2**63 - 1)
+SEED = with_words(SEED, "an integer in [0, 2^63 - 1]")
+# shared by the learners
+HIDDEN_SIZES = sizes()
+GAMMA = number(0, 1, high_open=True)
+GRAD_CLIP = number(0, low_open=True)
+REWARD_SCALE = number(0, low_open=True)
+
+
+def check(name: str, value: Any, rule: Rule) -> None:
+    """``ValueError`` (one line: the name, the value, the allowed range) where ``value`` is outside ``rule``."""
+    ok, words = rule
+    if not ok(value):
+        raise ValueError(f"{name}={value!r} is invalid: allowed {words}")
