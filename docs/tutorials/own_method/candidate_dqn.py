@@ -27,6 +27,7 @@ from ris_torchrl.rules import BOOLEAN, GAMMA, HIDDEN_SIZES, REWARD_SCALE, number
 from ris_torchrl.transforms import CandidateActions, candidate_policy
 
 OBSERVATION = "candidate_observation"  # CandidateActions' flat features of the state and the candidates
+STORED = [OBSERVATION, "action", ("next", OBSERVATION), ("next", "reward"), ("next", "done"), ("next", "terminated")]
 
 
 def q_actor(env: TransformedEnv, hidden_sizes) -> QValueActor:
@@ -69,7 +70,8 @@ class CandidateDQN:
         self.loss.make_value_estimator(gamma=self.algo.gamma)
         self.target = SoftUpdate(self.loss, tau=self.algo.tau)
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=self.algo.lr)
-        self.buffer = ReplayBuffer(storage=LazyTensorStorage(trainer.replay_capacity), batch_size=trainer.batch_size)
+        capacity = min(trainer.replay_capacity, trainer.generations * frames)
+        self.buffer = ReplayBuffer(storage=LazyTensorStorage(capacity), batch_size=trainer.batch_size)
         self.updates, self.learning_starts = trainer.updates_per_generation, trainer.learning_starts
         self.batches = None  # the collector's iterator, started by the first generation (after a resume)
 
@@ -80,7 +82,7 @@ class CandidateDQN:
         batch = next(self.batches)  # trainer.envs whole episodes
         returns = batch["next", "reward"].sum((-2, -1))  # the env's reward: the fitness
         batch["next", "reward"] = learning_reward(batch, self.algo)  # scaled, AoI-shaped
-        self.buffer.extend(batch.reshape(-1))
+        self.buffer.extend(batch.reshape(-1).select(*STORED))
         self.exploration.step(batch.numel())
         rollout_s = time.perf_counter() - tic
 
