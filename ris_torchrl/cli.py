@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from .conf import SYSTEM_SCHEMA
+from .conf import METHODS_RESOLVER, SYSTEM_SCHEMA, method_lines
 
 
 def config_groups() -> str:
@@ -32,23 +32,11 @@ def config_groups() -> str:
     return "".join(f"{group}: {', '.join(sorted(names))}\n" for group, names in sorted(groups.items()))
 
 
-def method_lines() -> str:
-    """One line per method YAML (conf/algo/): its name and its first comment line, the method's
-    one-line description (after Hydra's ``# @package`` line)."""
-    lines = []
-    for file in sorted((resources.files("ris_torchrl") / "conf" / "algo").iterdir(), key=lambda f: f.name):
-        if file.name.endswith(".yaml"):
-            comments = [line for line in file.read_text().splitlines() if line.startswith("#")]
-            about = next((line[1:].strip() for line in comments if not line.startswith("# @package")), "")
-            lines.append(f"  {file.name.removesuffix('.yaml'):<16} {about}\n")
-    return "".join(lines)
-
-
 def train_help() -> str:
     """The help of ``ris-train``: conf/config.yaml's ``hydra.help.template`` with its groups and methods."""
     config = yaml.safe_load((resources.files("ris_torchrl") / "conf" / "config.yaml").read_text())
     template = config["hydra"]["help"]["template"]
-    return template.replace("$APP_CONFIG_GROUPS", config_groups()).replace("$METHODS", method_lines())
+    return template.replace("$APP_CONFIG_GROUPS", config_groups()).replace(f"${{{METHODS_RESOLVER}:}}", method_lines())
 
 
 def ris_train() -> None:

@@ -1,5 +1,5 @@
 """``ris-train`` and ``ris-eval``: train one method on the RIS-UAV system from its config (the loop
-of ``algo.kind`` inside a run harness), and evaluate a trained policy on any scenario.
+named by ``algo.method``, inside a run harness), and evaluate a trained policy on any scenario.
 
     ris-train algo=ipdqn                 # the paper's AO-IPDQN
     ris-train algo=pdqn trainer=smoke    # the whole pipeline in seconds

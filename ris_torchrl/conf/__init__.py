@@ -9,14 +9,30 @@ from omegaconf import DictConfig, OmegaConf
 SYSTEM_SCHEMA = ("env", "system")
 
 
+METHODS_RESOLVER = "ris_methods"  # ${ris_methods:} in the help template: the methods' lines (`method_lines`)
+
+
+def method_lines() -> str:
+    """One line per method YAML of the package (conf/algo/): its name and its first comment
+    line, the method's one-line description (after Hydra's ``# @package`` line)."""
+    lines = []
+    for file in sorted((Path(__file__).parent / "algo").glob("*.yaml")):
+        comments = [line for line in file.read_text().splitlines() if line.startswith("#")]
+        about = next((line[1:].strip() for line in comments if not line.startswith("# @package")), "")
+        lines.append(f"  {file.stem:<16} {about}\n")
+    return "".join(lines)
+
+
 def register_configs() -> None:
-    """Register ``env: system`` (the `SystemConfig` dataclass) in Hydra's ConfigStore."""
+    """Register ``env: system`` (the `SystemConfig` dataclass) in Hydra's ConfigStore, and the
+    resolver of the help's methods (`METHODS_RESOLVER`)."""
     from hydra.core.config_store import ConfigStore
 
     from ..envs import SystemConfig
 
     group, name = SYSTEM_SCHEMA
     ConfigStore.instance().store(group=group, name=name, node=SystemConfig)
+    OmegaConf.register_new_resolver(METHODS_RESOLVER, method_lines, replace=True)
 
 
 def preset(name: str) -> DictConfig:

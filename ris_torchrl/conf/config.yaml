@@ -46,7 +46,7 @@ hydra:
         ris-report <sweep dir>                    a sweep's tables, tests and figures (ris-report --help)
 
       == Methods (algo=) ==
-      $METHODS
+      ${ris_methods:}
       == Configuration groups (group=option) ==
       $APP_CONFIG_GROUPS
 

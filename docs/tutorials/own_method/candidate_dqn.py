@@ -70,8 +70,8 @@ class CandidateDQN:
         self.loss.make_value_estimator(gamma=self.algo.gamma)
         self.target = SoftUpdate(self.loss, tau=self.algo.tau)
         self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=self.algo.lr)
-        capacity = min(trainer.replay_capacity, trainer.generations * frames)
-        self.buffer = ReplayBuffer(storage=LazyTensorStorage(capacity), batch_size=trainer.batch_size)
+        storage = LazyTensorStorage(trainer.replay_capacity)  # allocated at the first extend, for STORED only
+        self.buffer = ReplayBuffer(storage=storage, batch_size=trainer.batch_size)
         self.updates, self.learning_starts = trainer.updates_per_generation, trainer.learning_starts
         self.batches = None  # the collector's iterator, started by the first generation (after a resume)
 
