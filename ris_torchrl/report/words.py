@@ -11,4 +11,6 @@ AXIS_WORDS = {
     "env.phase": "RIS phase controller",
     "algo.actor_lr": "actor learning rate",
     "algo.critic_lr": "critic learning rate",
+    "algo.ris_waypoint": "flies to the serving RIS",
+    "algo.schedule": "Greedy schedules",
 }
