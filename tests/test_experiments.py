@@ -120,6 +120,17 @@ def test_generalize_trains_the_generalist_on_random_layouts_and_tests_on_held_ou
     assert all(1000 <= int(seed) < 1020 for seed in layouts)
 
 
+def test_greedy_parts_switches_each_part_of_greedy_alone_and_together():
+    config = compose("+experiment=greedy_parts")
+    params = config["hydra"]["sweeper"]["params"]
+    assert (params["algo"], params["algo.ris_waypoint"], params["algo.schedule"]) == (
+        "greedy",
+        "true,false",
+        "ready,target",
+    )
+    assert (config["report"]["series"], config["report"]["x"]) == ("algo.ris_waypoint", "algo.schedule")
+
+
 def test_hybrid_ppo_runs_at_its_own_budget_unless_told_otherwise():
     assert (compose("algo=hppo")["trainer"]["generations"], compose("algo=hppo")["trainer"]["envs"]) == (80, 512)
     assert compose("algo=hppo_candidates", "trainer=smoke")["trainer"]["generations"] == 3

@@ -110,7 +110,8 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | Non
         ax.grid(axis="y", alpha=0.3)
         if len(series) > 1:
             ax.set_ylim(top=ax.get_ylim()[1] * 1.3)  # room for the legend above the bars
-            ax.legend(fontsize=8, loc="upper right", ncol=min(len(series), 2))
+            title = axis_label(series_keys[0]) if len(series_keys) == 1 else None
+            ax.legend(fontsize=8, loc="upper right", ncol=min(len(series), 2), title=title, title_fontsize=8)
     return save_figure(fig, out / "bars.png", pdf=True)
 
 
