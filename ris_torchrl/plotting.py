@@ -73,7 +73,8 @@ def save_figure(fig, file: str | Path, pdf: bool = False) -> Path:
     """Save ``fig`` as PNG at ``file`` (and as PDF beside it if ``pdf``) and close it."""
     file = Path(file)
     file.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
+    if fig.get_layout_engine() is None:  # a figure with its own layout (constrained) keeps it
+        fig.tight_layout()
     fig.savefig(file, dpi=100)
     if pdf:
         fig.savefig(file.with_suffix(".pdf"))

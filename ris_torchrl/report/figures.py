@@ -89,7 +89,8 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | Non
     series = _series(rows, series_keys) if series_keys else {"": rows}
     names = row_names(rows)
     categories = list(dict.fromkeys(_label([x], (row[x],), names=names) for row in rows))
-    fig, axes = plt.subplots(1, len(PANELS), figsize=(max(4.0, 0.8 * len(categories)) * 2, 3.6))
+    size = (max(4.0, 0.8 * len(categories)) * 2, 3.6 + (0.5 if len(series) > 1 else 0.0))
+    fig, axes = plt.subplots(1, len(PANELS), figsize=size, layout="constrained")
     width = 0.8 / len(series)
     for ax, (metric, label) in zip(axes, PANELS.items()):
         for k, (name, members) in enumerate(series.items()):
@@ -108,10 +109,11 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | Non
         ax.set_xticks(range(len(categories)), categories, rotation=30, ha="right")
         ax.set(ylabel=label, xlabel=axis_label(x, xlabel))
         ax.grid(axis="y", alpha=0.3)
-        if len(series) > 1:
-            ax.set_ylim(top=ax.get_ylim()[1] * 1.3)  # room for the legend above the bars
-            title = axis_label(series_keys[0]) if len(series_keys) == 1 else None
-            ax.legend(fontsize=8, loc="upper right", ncol=min(len(series), 2), title=title, title_fontsize=8)
+    if len(series) > 1:  # one legend above both panels
+        title = axis_label(series_keys[0]) if len(series_keys) == 1 else None
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside upper center", ncol=min(len(series), 4), fontsize=8, title=title,
+                   title_fontsize=8)  # fmt: skip
     return save_figure(fig, out / "bars.png", pdf=True)
 
 
