@@ -13,6 +13,7 @@ heuristic, a planner) is a policy class with ``from_config(algo, seed) -> (env -
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable, Iterable
 from typing import TYPE_CHECKING, Any, ClassVar, Protocol
 
@@ -59,16 +60,21 @@ class LearningMethod(Protocol):
 
 def method_class(algo: DictConfig) -> type:
     """The class ``algo.method`` names (``package.module.Class``, imported here)."""
-    import hydra.utils
-
     path = algo.get("method")
-    try:
-        return hydra.utils.get_class(path)
-    except Exception as error:  # not a string, no such module or attribute, not a class
-        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+    allowed = "allowed the dotted path of an importable class"
+    if path is None:  # e.g. the config.yaml of a run written before methods were named this way
         raise ValueError(
-            f"algo.method={path!r} is invalid: allowed the dotted path of an importable class ({reason})"
-        ) from error
+            f"algo.method is missing: {allowed} (the package's: ris_torchrl.loops.OffPolicyMethod, "
+            "ris_torchrl.loops.HybridPPOMethod, ris_torchrl.policies.<Name>Policy)"
+        )
+    module, _, name = str(path).rpartition(".")
+    try:
+        cls = getattr(importlib.import_module(module), name)
+    except (ImportError, AttributeError, ValueError) as error:  # no such module or attribute, no module part
+        raise ValueError(f"algo.method={path!r} is invalid: {allowed} ({type(error).__name__}: {error})") from error
+    if not isinstance(cls, type):
+        raise ValueError(f"algo.method={path!r} is invalid: {allowed} (it names a {type(cls).__name__})")
+    return cls
 
 
 def learns(cls: type) -> bool:

@@ -80,6 +80,8 @@ def test_every_override_is_accepted_whole_or_refused_naming_the_key(key, value):
         ("algo.ris_waypoint=3 algo=greedy", "true or false"),
         ("env.e_max=-1", "[1e-30, 1e+30]"),
         ("env.n_devices=0", "an integer in [1, 4096]"),
+        ("algo.method=nowhere.Method", "the dotted path of an importable class (ModuleNotFoundError"),
+        ("algo.method=ris_torchrl.method.learns", "the dotted path of an importable class (it names a function)"),
     ],
 )
 def test_known_bad_values_are_refused_with_the_range(override, allowed):
