@@ -11,12 +11,13 @@ from pathlib import Path
 
 import yaml
 
-from .conf import METHODS_RESOLVER, SYSTEM_SCHEMA, method_lines
+from .conf import METHODS_RESOLVER, SCHEMAS, SYSTEM_SCHEMA, method_lines
 
 
 def config_groups() -> str:
     """Hydra's listing of the config groups, ``group: option, ...`` one per line: the YAML files
-    under conf/ (a group per folder, ``experiment/smoke`` nested) and the structured ``env`` schema."""
+    under conf/ (a group per folder, ``experiment/smoke`` nested), the structured ``env`` config
+    and the ``schema`` group."""
     groups: dict[str, list[str]] = {}
 
     def walk(folder, prefix: str) -> None:
@@ -29,6 +30,7 @@ def config_groups() -> str:
     walk(resources.files("ris_torchrl") / "conf", "")
     group, name = SYSTEM_SCHEMA
     groups.setdefault(group, []).append(name)
+    groups.setdefault("schema", []).extend(SCHEMAS)
     return "".join(f"{group}: {', '.join(sorted(names))}\n" for group, names in sorted(groups.items()))
 
 

@@ -15,21 +15,33 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable, Iterable
-from typing import TYPE_CHECKING, Any, ClassVar, Protocol
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar, Protocol
 
-from omegaconf import DictConfig
+from omegaconf import MISSING, DictConfig
 
 if TYPE_CHECKING:  # torch stays unimported for ``ris-report --status``
     import torch
     from tensordict import TensorDict
 
 
+@dataclass
+class MethodSettings:
+    """The ``algo.*`` keys of every method: its name, its class, its display name. A method's
+    settings dataclass adds its own fields, each typed and with its range (`ris_torchrl.rules.setting`)."""
+
+    name: str = MISSING
+    method: str = MISSING
+    label: str = MISSING
+
+
 class LearningMethod(Protocol):
     """What the run harness needs of a learning method (built as ``cls(run)``). Its class also
-    declares ``settings`` (``algo.*`` key -> its range, `ris_torchrl.rules`) and may define
-    ``check_config(cfg)`` (checks across settings) and ``runs_on_any_device_count(algo)``."""
+    declares ``settings`` (a `MethodSettings` dataclass: the ``algo.*`` keys, their types and
+    ranges) and may define ``check_config(cfg)`` (checks across settings) and
+    ``runs_on_any_device_count(algo)``."""
 
-    settings: ClassVar[dict[str, Any]]
+    settings: ClassVar[type[MethodSettings]]
 
     @staticmethod
     def policy_factory(algo: DictConfig, env) -> Callable:

@@ -1,12 +1,17 @@
 """The allowed ranges of settings, as ``(check, words)`` pairs: ``check(value)`` is True inside
-the range, ``words`` says it in the one-line error. A method declares its ``algo.*`` settings
-with these beside its code (its ``settings`` class attribute); `ris_torchrl.settings` checks them."""
+the range, ``words`` says it in the one-line error. A config group's settings are a dataclass
+whose fields declare their type and, with `setting`, their range (the trainer's in
+`ris_torchrl.settings`, each method's beside its code, its class's ``settings``);
+`ris_torchrl.settings.check_settings` checks them all before a run starts."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from typing import Any
+
+from omegaconf import MISSING
 
 Rule = tuple[Callable[[Any], bool], str]
 BIG = 1e30
@@ -81,3 +86,16 @@ def check(name: str, value: Any, rule: Rule) -> None:
     ok, words = rule
     if not ok(value):
         raise ValueError(f"{name}={value!r} is invalid: allowed {words}")
+
+
+def setting(rule: Rule, default: Any = MISSING) -> Any:
+    """A dataclass field with its allowed range ``rule`` (the value itself comes from the YAML:
+    ``MISSING`` by default)."""
+    if isinstance(default, (list, dict)):
+        return dataclasses.field(default_factory=lambda: default, metadata={"rule": rule})
+    return dataclasses.field(default=default, metadata={"rule": rule})
+
+
+def rules_of(settings: type) -> dict[str, Rule]:
+    """Field name -> rule of a settings dataclass (its fields declared with `setting`)."""
+    return {f.name: f.metadata["rule"] for f in dataclasses.fields(settings) if "rule" in f.metadata}

@@ -21,7 +21,8 @@ from ris_torchrl import RISUAVEnv, SystemConfig
 from ris_torchrl.checkpoint import RunFileError, load, load_config, locked
 from ris_torchrl.loops import OffPolicyMethod
 from ris_torchrl.report import report
-from ris_torchrl.settings import TRAINER
+from ris_torchrl.rules import rules_of
+from ris_torchrl.settings import TrainerSettings
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 FIELDS = [field.name for field in dataclasses.fields(SystemConfig)]
@@ -45,8 +46,8 @@ def one_line_naming(error: BaseException, key: str) -> bool:
 @given(
     st.sampled_from(
         [f"env.{name}" for name in FIELDS]
-        + [f"algo.{k}" for k in OffPolicyMethod.settings]
-        + [f"trainer.{k}" for k in TRAINER]
+        + [f"algo.{k}" for k in rules_of(OffPolicyMethod.settings)]
+        + [f"trainer.{k}" for k in rules_of(TrainerSettings)]
     ),
     st.sampled_from(BAD),
 )
@@ -77,7 +78,6 @@ def test_every_override_is_accepted_whole_or_refused_naming_the_key(key, value):
         ("algo.gamma=1", "[0, 1)"),
         ("algo.eps_end=0.9", "[0, algo.eps_init"),
         ("algo.schedule=nearest algo=greedy", "one of ready, target"),
-        ("algo.ris_waypoint=3 algo=greedy", "true or false"),
         ("env.e_max=-1", "[1e-30, 1e+30]"),
         ("env.n_devices=0", "an integer in [1, 4096]"),
         ("algo.method=nowhere.Method", "the dotted path of an importable class (ModuleNotFoundError"),
@@ -88,6 +88,19 @@ def test_known_bad_values_are_refused_with_the_range(override, allowed):
     with pytest.raises(ValueError) as info:
         compose_and_check(*override.split(), "algo.eps_init=0.5" if "eps_end" in override else "seed=0")
     assert override.split("=")[0].split(".")[-1] in str(info.value) and allowed in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "override",
+    ["algo.ris_waypoint=maybe algo=greedy", "trainer.generations=2.5", "algo.gamma=abc", "algo=hppo algo.lr=x"],
+)
+def test_a_value_of_the_wrong_type_is_refused_as_the_config_is_composed(override):
+    """The trainer's and the methods' settings dataclasses are their YAMLs' schemas: Hydra refuses
+    a value of the wrong type, naming the key."""
+    with pytest.raises(HydraException) as info:
+        compose_and_check(*override.split())
+    key = override.split()[0].split("=")[0]
+    assert key in f"{info.value} {info.value.__cause__}"
 
 
 # --- run files -------------------------------------------------------------------------------------

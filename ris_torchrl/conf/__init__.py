@@ -7,6 +7,9 @@ from omegaconf import DictConfig, OmegaConf
 
 # (group, name) of the structured config: ``conf/config.yaml``'s ``env: system``, `SystemConfig`
 SYSTEM_SCHEMA = ("env", "system")
+# the schemas of the YAML groups (group "schema"): the settings dataclasses, their fields typed
+# and with their ranges; a YAML names its schema in its defaults list (``/schema/<name>@<package>``)
+SCHEMAS = ("greedy", "method", "offpolicy", "ppo", "rollout", "trainer")
 
 
 METHODS_RESOLVER = "ris_methods"  # ${ris_methods:} in the help template: the methods' lines (`method_lines`)
@@ -24,14 +27,24 @@ def method_lines() -> str:
 
 
 def register_configs() -> None:
-    """Register ``env: system`` (the `SystemConfig` dataclass) in Hydra's ConfigStore, and the
-    resolver of the help's methods (`METHODS_RESOLVER`)."""
+    """Register ``env: system`` (the `SystemConfig` dataclass) and the `SCHEMAS` in Hydra's
+    ConfigStore, and the resolver of the help's methods (`METHODS_RESOLVER`)."""
     from hydra.core.config_store import ConfigStore
 
     from ..envs import SystemConfig
+    from ..loops.offpolicy import OffPolicySettings
+    from ..loops.onpolicy import HybridPPOSettings
+    from ..method import MethodSettings
+    from ..policies.heuristics import GreedySettings
+    from ..policies.rollout import RolloutSettings
+    from ..settings import TrainerSettings
 
+    store = ConfigStore.instance()
     group, name = SYSTEM_SCHEMA
-    ConfigStore.instance().store(group=group, name=name, node=SystemConfig)
+    store.store(group=group, name=name, node=SystemConfig)
+    nodes = (GreedySettings, MethodSettings, OffPolicySettings, HybridPPOSettings, RolloutSettings, TrainerSettings)
+    for name, node in zip(SCHEMAS, nodes):
+        store.store(group="schema", name=name, node=node)
     OmegaConf.register_new_resolver(METHODS_RESOLVER, method_lines, replace=True)
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import time
+from dataclasses import dataclass
 
 import torch
 from omegaconf import DictConfig
@@ -17,9 +18,22 @@ from ..agents import Agent, build_agent, make_population
 from ..collectors import EvolutionaryCollector, Population, actor_parameters
 from ..envs import RISUAVEnv
 from ..harness import TrainingRun
+from ..method import MethodSettings
 from ..objectives import learning_reward
 from ..replay import make_replay_buffer
-from ..rules import BOOLEAN, GAMMA, GRAD_CLIP, HIDDEN_SIZES, REWARD_SCALE, check, integer, nullable, number, one_of
+from ..rules import (
+    BOOLEAN,
+    GAMMA,
+    GRAD_CLIP,
+    HIDDEN_SIZES,
+    REWARD_SCALE,
+    check,
+    integer,
+    nullable,
+    number,
+    one_of,
+    setting,
+)
 
 
 def policy_with_params(agent: Agent, params: dict):
@@ -87,41 +101,46 @@ def build_parts(run: TrainingRun):
     return env, agent, collector, individuals
 
 
+@dataclass
+class OffPolicySettings(MethodSettings):
+    """``algo.*`` of the off-policy learners (``conf/algo/ipdqn.yaml`` and the YAMLs over it): types and ranges."""
+
+    kind: str = setting(one_of("pdqn", "pddpg", "dqn"))
+    population: int = setting(((lambda v: v == 0 or integer(2, 4096)[0](v)), "0 (no GA) or an integer in [2, 4096]"))
+    prioritized: bool = setting(BOOLEAN)
+    multipass: bool = setting(BOOLEAN)
+    actor_lr: float = setting(number(0))
+    critic_lr: float = setting(number(0, low_open=True))
+    hidden_sizes: list[int] = setting(HIDDEN_SIZES)
+    gamma: float = setting(GAMMA)
+    n_steps: int = setting(integer(1, 1024))
+    reward_scale: float = setting(REWARD_SCALE)
+    aoi_shaping: bool = setting(BOOLEAN)
+    tau: float = setting(number(0, 1, low_open=True))
+    alpha: float = setting(number(0))
+    beta: float = setting(number(0, 1))
+    eps_init: float = setting(number(0, 1))
+    eps_end: float = setting(number(0, 1))
+    param_noise_std: float = setting(number(0))
+    explore_params: str = setting(one_of("actor", "uniform"))
+    initial_delta: float | None = setting(nullable(number(0)))
+    population_init_std: float = setting(number(0, low_open=True))
+    mutation_rate: float = setting(number(0, 1))
+    mutation_scale: float = setting(number(0))
+    mutation_fraction: float = setting(number(0, 1))
+    grad_clip: float = setting(GRAD_CLIP)
+    inverting_gradients: bool = setting(BOOLEAN)
+    actor_trains: str = setting(one_of("charge", "all"))
+    actor_blocks: str = setting(one_of("all", "taken"))
+
+
 class OffPolicyMethod:
     """A P-DQN, P-DDPG or DQN learner (``algo.kind``), with or without a GA population, as a
     `ris_torchrl.method.LearningMethod`: one generation is every individual (or env) playing one
     episode, stored with the learning reward, then ``trainer.updates_per_generation`` gradient
     steps (Eqs. 34-37) once the buffer holds ``trainer.learning_starts`` transitions."""
 
-    settings = {
-        "kind": one_of("pdqn", "pddpg", "dqn"),
-        "population": ((lambda v: v == 0 or integer(2, 4096)[0](v)), "0 (no GA) or an integer in [2, 4096]"),
-        "prioritized": BOOLEAN,
-        "multipass": BOOLEAN,
-        "actor_lr": number(0),
-        "critic_lr": number(0, low_open=True),
-        "hidden_sizes": HIDDEN_SIZES,
-        "gamma": GAMMA,
-        "n_steps": integer(1, 1024),
-        "reward_scale": REWARD_SCALE,
-        "aoi_shaping": BOOLEAN,
-        "tau": number(0, 1, low_open=True),
-        "alpha": number(0),
-        "beta": number(0, 1),
-        "eps_init": number(0, 1),
-        "eps_end": number(0, 1),
-        "param_noise_std": number(0),
-        "explore_params": one_of("actor", "uniform"),
-        "initial_delta": nullable(number(0)),
-        "population_init_std": number(0, low_open=True),
-        "mutation_rate": number(0, 1),
-        "mutation_scale": number(0),
-        "mutation_fraction": number(0, 1),
-        "grad_clip": GRAD_CLIP,
-        "inverting_gradients": BOOLEAN,
-        "actor_trains": one_of("charge", "all"),
-        "actor_blocks": one_of("all", "taken"),
-    }
+    settings = OffPolicySettings
 
     @staticmethod
     def check_config(cfg: DictConfig) -> None:

@@ -21,6 +21,7 @@ from .. import checkpoint
 from ..envs import RISUAVEnv
 from ..envs.config import PHASE_CONTROLLERS
 from ..harness import TrainingRun
+from ..method import MethodSettings
 from ..modules.attention import DEVICE_FEATURES, DeviceHybridNet, PointerLogits, PooledValue, Tokens
 from ..modules.layout import HybridActionLayout
 from ..modules.ppo import (
@@ -35,7 +36,20 @@ from ..modules.ppo import (
 )
 from ..objectives import HybridPPOLoss, learning_reward
 from ..policies import GreedyCandidates
-from ..rules import BIG, BOOLEAN, GAMMA, GRAD_CLIP, HIDDEN_SIZES, REWARD_SCALE, check, integer, nullable, number, one_of
+from ..rules import (
+    BIG,
+    BOOLEAN,
+    GAMMA,
+    GRAD_CLIP,
+    HIDDEN_SIZES,
+    REWARD_SCALE,
+    check,
+    integer,
+    nullable,
+    number,
+    one_of,
+    setting,
+)
 
 
 @dataclass
@@ -159,37 +173,42 @@ def ppo_update(loss: ClipPPOLoss, optimizer, data, algo: DictConfig, generator: 
     return {key: torch.stack([log[key] for log in logs]).mean().item() for key in logs[0].keys()}
 
 
+@dataclass
+class HybridPPOSettings(MethodSettings):
+    """``algo.*`` of hybrid PPO (``conf/algo/hppo.yaml`` and the YAMLs over it): types and ranges."""
+
+    action: str = setting(one_of("hybrid", "candidates"))
+    greedy_prior: float = setting(number(-BIG, BIG))
+    train_phase: str | None = setting(nullable(one_of(*PHASE_CONTROLLERS)))
+    network: str = setting(one_of("mlp", "attention"))
+    hidden_sizes: list[int] = setting(HIDDEN_SIZES)
+    embed_dim: int = setting(integer(1, 4096))
+    heads: int = setting(integer(1, 64))
+    attention_layers: int = setting(integer(1, 16))
+    value_dim: int = setting(integer(1, 4096))
+    value_layers: int = setting(integer(1, 8))
+    init_std: float = setting(number(0, low_open=True))
+    lr: float = setting(number(0))
+    anneal_lr: bool = setting(BOOLEAN)
+    epochs: int = setting(integer(1, 1000))
+    minibatch_size: int = setting(integer(1))
+    clip_epsilon: float = setting(number(0, 1, low_open=True))
+    entropy_coeff: float = setting(number(0))
+    param_entropy_coeff: float = setting(number(0))
+    critic_coeff: float = setting(number(0))
+    grad_clip: float = setting(GRAD_CLIP)
+    gamma: float = setting(GAMMA)
+    lmbda: float = setting(number(0, 1))
+    reward_scale: float = setting(REWARD_SCALE)
+    aoi_shaping: bool = setting(BOOLEAN)
+
+
 class HybridPPOMethod:
     """Hybrid PPO as a `ris_torchrl.method.LearningMethod`: one generation is ``trainer.envs``
     whole episodes of the stochastic policy (phase ``algo.train_phase``), GAE, then
     `ppo_update`; the learning rate annealed linearly to zero over the budget."""
 
-    settings = {
-        "action": one_of("hybrid", "candidates"),
-        "greedy_prior": number(-BIG, BIG),
-        "train_phase": nullable(one_of(*PHASE_CONTROLLERS)),
-        "network": one_of("mlp", "attention"),
-        "hidden_sizes": HIDDEN_SIZES,
-        "embed_dim": integer(1, 4096),
-        "heads": integer(1, 64),
-        "attention_layers": integer(1, 16),
-        "value_dim": integer(1, 4096),
-        "value_layers": integer(1, 8),
-        "init_std": number(0, low_open=True),
-        "lr": number(0),
-        "anneal_lr": BOOLEAN,
-        "epochs": integer(1, 1000),
-        "minibatch_size": integer(1),
-        "clip_epsilon": number(0, 1, low_open=True),
-        "entropy_coeff": number(0),
-        "param_entropy_coeff": number(0),
-        "critic_coeff": number(0),
-        "grad_clip": GRAD_CLIP,
-        "gamma": GAMMA,
-        "lmbda": number(0, 1),
-        "reward_scale": REWARD_SCALE,
-        "aoi_shaping": BOOLEAN,
-    }
+    settings = HybridPPOSettings
 
     @staticmethod
     def check_config(cfg: DictConfig) -> None:

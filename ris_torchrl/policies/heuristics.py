@@ -10,6 +10,7 @@ scheduled device's block are set; the other blocks are zero.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDictBase
@@ -19,7 +20,8 @@ from torch import nn
 from ..envs.channels import distance, mean_rate, serving_ris, with_height
 from ..envs.energy import max_endurance_speed
 from ..envs.ris_uav import PARAMS_PER_DEVICE, RISUAVEnv
-from ..rules import BOOLEAN, check, one_of
+from ..method import MethodSettings
+from ..rules import BOOLEAN, check, one_of, rules_of, setting
 
 ACTION_KEYS = [("action", "discrete"), ("action", "params")]
 GREEDY_SCHEDULES = ("ready", "target")
@@ -66,7 +68,7 @@ class _HeuristicPolicy(TensorDictModuleBase):
         """The constructor's keyword arguments from a method's config: none by default."""
         return {}
 
-    settings: dict = {}  # algo.* key -> its allowed range (ris_torchrl.rules), checked before a run
+    settings: type[MethodSettings] = MethodSettings  # its algo.* keys, types and ranges, checked before a run
 
     def _write(self, tensordict: TensorDictBase, scheduled, move, delta) -> TensorDictBase:
         """Write the action that flies ``move`` (m, in [-a_max, a_max]^2) in the env's move frame."""
@@ -143,6 +145,14 @@ class FixedPolicy(_HeuristicPolicy):
         return self._write(tensordict, scheduled, move, delta)
 
 
+@dataclass
+class GreedySettings(MethodSettings):
+    """``algo.*`` of Greedy (``conf/algo/greedy.yaml``): its two switches."""
+
+    ris_waypoint: bool = setting(BOOLEAN)
+    schedule: str = setting(one_of(*GREEDY_SCHEDULES))
+
+
 class GreedyPolicy(_HeuristicPolicy):
     """Fly to where the oldest device can upload, schedule whoever can, charge the rest of the slot.
 
@@ -161,7 +171,7 @@ class GreedyPolicy(_HeuristicPolicy):
     """
 
     in_keys = ["uav_position", "aoi", "energy"]
-    settings = {"ris_waypoint": BOOLEAN, "schedule": one_of(*GREEDY_SCHEDULES)}
+    settings = GreedySettings
 
     @staticmethod
     def options(algo, seed: int) -> dict:
@@ -171,7 +181,7 @@ class GreedyPolicy(_HeuristicPolicy):
         super().__init__(env)
         if not margin >= 1.0:
             raise ValueError(f"margin={margin} is invalid: allowed >= 1")
-        check("schedule", schedule, self.settings["schedule"])
+        check("schedule", schedule, rules_of(self.settings)["schedule"])
         self.margin, self.ris_waypoint, self.schedule = margin, ris_waypoint, schedule
 
     def _upload_time(self, position: torch.Tensor) -> torch.Tensor:

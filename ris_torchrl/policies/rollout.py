@@ -3,15 +3,27 @@ rollout algorithm), a non-learning reference that uses the simulator at decision
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import torch
 from tensordict import TensorDictBase
 
 from ..envs.ris_uav import RISUAVEnv
-from ..rules import check, integer, one_of
+from ..method import MethodSettings
+from ..rules import check, integer, one_of, rules_of, setting
 from .heuristics import GreedyCandidates, GreedyPolicy, _HeuristicPolicy
 
 ROLLOUT_SCORES = ("reward", "aoi")
 STATE_KEYS = ("uav_position", "aoi", "energy", "slot")
+
+
+@dataclass
+class RolloutSettings(MethodSettings):
+    """``algo.*`` of the rollout planner (``conf/algo/rollout.yaml``)."""
+
+    horizon: int = setting(integer(1, 10**6))
+    samples: int = setting(integer(1, 65536))
+    score: str = setting(one_of(*ROLLOUT_SCORES))
 
 
 class RolloutPolicy(_HeuristicPolicy):
@@ -28,7 +40,7 @@ class RolloutPolicy(_HeuristicPolicy):
     """
 
     in_keys = list(STATE_KEYS)
-    settings = {"horizon": integer(1, 10**6), "samples": integer(1, 65536), "score": one_of(*ROLLOUT_SCORES)}
+    settings = RolloutSettings
 
     @staticmethod
     def options(algo, seed: int) -> dict:
@@ -44,8 +56,9 @@ class RolloutPolicy(_HeuristicPolicy):
         margin: float = 2.0,
     ):
         super().__init__(env)
+        rules = rules_of(self.settings)
         for name, value in (("horizon", horizon), ("samples", samples), ("score", score)):
-            check(name, value, self.settings[name])
+            check(name, value, rules[name])
         self.horizon, self.samples, self.score, self.margin = horizon, samples, score, margin
         self.candidates = GreedyCandidates(env, margin=margin)
         self.generator = torch.Generator(device=env.device)

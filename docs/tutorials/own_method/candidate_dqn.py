@@ -11,6 +11,7 @@ The class implements `ris_torchrl.method.LearningMethod`: the run harness builds
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDict
@@ -22,8 +23,9 @@ from torchrl.modules import MLP, EGreedyModule, QValueActor
 from torchrl.objectives import DQNLoss, SoftUpdate
 
 from ris_torchrl.envs import RISUAVEnv
+from ris_torchrl.method import MethodSettings
 from ris_torchrl.objectives import learning_reward
-from ris_torchrl.rules import BOOLEAN, GAMMA, HIDDEN_SIZES, REWARD_SCALE, number
+from ris_torchrl.rules import BOOLEAN, GAMMA, HIDDEN_SIZES, REWARD_SCALE, number, setting
 from ris_torchrl.transforms import CandidateActions, candidate_policy
 
 OBSERVATION = "candidate_observation"  # CandidateActions' flat features of the state and the candidates
@@ -37,21 +39,25 @@ def q_actor(env: TransformedEnv, hidden_sizes) -> QValueActor:
     return QValueActor(net, in_keys=[OBSERVATION], spec=spec)
 
 
+@dataclass
+class CandidateDQNSettings(MethodSettings):
+    """``algo.*`` of the method (its YAML): each field's type and allowed range."""
+
+    hidden_sizes: list[int] = setting(HIDDEN_SIZES)
+    lr: float = setting(number(0, low_open=True))
+    gamma: float = setting(GAMMA)
+    tau: float = setting(number(0, 1, low_open=True))
+    eps_end: float = setting(number(0, 1))
+    reward_scale: float = setting(REWARD_SCALE)
+    aoi_shaping: bool = setting(BOOLEAN)
+
+
 class CandidateDQN:
     """DQN over the K = N + 2 candidates: each generation ``trainer.envs`` episodes with
     epsilon-greedy exploration into a replay buffer, then ``trainer.updates_per_generation``
     DQN steps with a soft target update."""
 
-    # algo.* -> its allowed range: ris-train refuses a bad value before the run starts
-    settings = {
-        "hidden_sizes": HIDDEN_SIZES,
-        "lr": number(0, low_open=True),
-        "gamma": GAMMA,
-        "tau": number(0, 1, low_open=True),
-        "eps_end": number(0, 1),
-        "reward_scale": REWARD_SCALE,
-        "aoi_shaping": BOOLEAN,
-    }
+    settings = CandidateDQNSettings  # its algo.* keys: ris-train refuses a bad value before the run starts
 
     def __init__(self, run):
         cfg, trainer, self.algo = run.cfg, run.trainer, run.algo

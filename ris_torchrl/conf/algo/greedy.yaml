@@ -1,5 +1,8 @@
 # @package _global_
 # Greedy: fly to where the oldest ready device can upload (beyond the paper).
+defaults:
+  - /schema/greedy@algo   # the settings' types and ranges (GreedySettings)
+  - _self_
 algo:
   name: greedy
   method: ris_torchrl.policies.GreedyPolicy

@@ -4,6 +4,7 @@
 # policy network (H-PPO), TorchRL's ClipPPOLoss with the unused blocks masked, GAE, a Collector over
 # `trainer.envs` whole episodes per generation (docs/agents.md, "Hybrid PPO").
 defaults:
+  - /schema/ppo@algo            # the settings' types and ranges (HybridPPOSettings)
   - override /trainer: ppo   # its own budget (trainer=smoke on the command line still wins)
 algo:
   name: hppo

@@ -1,4 +1,7 @@
 # AO-IPDQN, the paper's method: P-DQN + prioritised replay + a GA population of actors.
+defaults:
+  - /schema/offpolicy@_here_   # the settings' types and ranges (OffPolicySettings)
+  - _self_
 name: ipdqn
 method: ris_torchrl.loops.OffPolicyMethod
 label: AO-IPDQN

@@ -3,6 +3,9 @@
 # Rollout planner (beyond the paper; not a learner: it simulates at decision time): at every slot,
 # each of Greedy's candidate actions followed by Greedy for `horizon` slots, `samples` times on
 # common random numbers, the best mean score taken (ris_torchrl.policies.RolloutPolicy).
+defaults:
+  - /schema/rollout@algo  # the settings' types and ranges (RolloutSettings)
+  - _self_
 algo:
   name: rollout
   method: ris_torchrl.policies.RolloutPolicy

@@ -1,5 +1,5 @@
 # @package _global_
-# The beat_greedy experiment's whole pipeline in a minute: a small grid, tiny budget, a short planner.
+# The beat_greedy experiment's whole pipeline in a minute: a small grid, tiny budget.
 defaults:
   - /experiment/beat_greedy
   - override /trainer: smoke
@@ -9,8 +9,5 @@ hydra:
     dir: multirun/smoke/beat_greedy/${now:%Y-%m-%d_%H-%M-%S}
   sweeper:
     params:
-      algo: hppo_candidates,rollout,greedy
+      algo: hppo_candidates,greedy,random   # the planner is covered by tests/test_rollout.py
       seed: range(2)
-algo:
-  horizon: 3
-  samples: 2
