@@ -1,0 +1,3 @@
+- algo=hppo
+- seed=0
+- +experiment=beat_greedy

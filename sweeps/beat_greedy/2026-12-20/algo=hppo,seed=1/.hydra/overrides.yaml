@@ -1,0 +1,3 @@
+- algo=hppo
+- seed=1
+- +experiment=beat_greedy

@@ -1,0 +1,3 @@
+- algo=hppo
+- seed=2
+- +experiment=beat_greedy

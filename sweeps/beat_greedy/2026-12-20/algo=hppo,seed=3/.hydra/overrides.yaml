@@ -1,0 +1,3 @@
+- algo=hppo
+- seed=3
+- +experiment=beat_greedy

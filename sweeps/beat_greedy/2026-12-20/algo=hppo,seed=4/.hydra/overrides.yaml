@@ -1,0 +1,3 @@
+- algo=hppo
+- seed=4
+- +experiment=beat_greedy

@@ -1,0 +1,3 @@
+- algo=hppo_candidates
+- seed=0
+- +experiment=beat_greedy

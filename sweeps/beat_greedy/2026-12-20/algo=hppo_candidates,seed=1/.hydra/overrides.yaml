@@ -1,0 +1,3 @@
+- algo=hppo_candidates
+- seed=1
+- +experiment=beat_greedy

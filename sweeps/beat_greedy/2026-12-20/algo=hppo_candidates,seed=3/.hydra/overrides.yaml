@@ -1,0 +1,3 @@
+- algo=hppo_candidates
+- seed=3
+- +experiment=beat_greedy

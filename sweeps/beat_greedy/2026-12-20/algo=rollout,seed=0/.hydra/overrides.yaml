@@ -1,0 +1,3 @@
+- algo=rollout
+- seed=0
+- +experiment=beat_greedy

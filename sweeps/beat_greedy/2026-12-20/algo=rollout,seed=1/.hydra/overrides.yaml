@@ -1,0 +1,3 @@
+- algo=rollout
+- seed=1
+- +experiment=beat_greedy

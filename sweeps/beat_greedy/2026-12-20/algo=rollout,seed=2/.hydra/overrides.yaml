@@ -1,0 +1,3 @@
+- algo=rollout
+- seed=2
+- +experiment=beat_greedy

@@ -1,0 +1,3 @@
+- algo=rollout
+- seed=3
+- +experiment=beat_greedy

@@ -1,0 +1,3 @@
+- algo=rollout
+- seed=4
+- +experiment=beat_greedy
