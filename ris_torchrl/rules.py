@@ -72,8 +72,7 @@ def with_words(rule: Rule, words: str) -> Rule:
 
 
 BOOLEAN: Rule = ((lambda v: isinstance(v, bool)), "true or false")
-SEED = integer(0, 2**63 - 1)
-SEED = with_words(SEED, "an integer in [0, 2^63 - 1]")
+SEED = with_words(integer(0, 2**63 - 1), "an integer in [0, 2^63 - 1]")
 # shared by the learners
 HIDDEN_SIZES = sizes()
 GAMMA = number(0, 1, high_open=True)

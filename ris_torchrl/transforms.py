@@ -77,10 +77,6 @@ class CandidateActions(Transform):
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         return self.features(next_tensordict)
 
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        """Write the candidates and ``observation_key`` of the states in ``tensordict`` (outside an env's step)."""
-        return self.features(tensordict)
-
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         return self.features(tensordict_reset)
 

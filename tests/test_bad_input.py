@@ -78,6 +78,7 @@ def test_every_override_is_accepted_whole_or_refused_naming_the_key(key, value):
         ("algo.gamma=1", "[0, 1)"),
         ("algo.eps_end=0.9", "[0, algo.eps_init"),
         ("algo.schedule=nearest algo=greedy", "one of ready, target"),
+        ("algo.heads=3 algo=hppo", "a divisor of algo.embed_dim=16"),
         ("env.e_max=-1", "[1e-30, 1e+30]"),
         ("env.n_devices=0", "an integer in [1, 4096]"),
         ("algo.method=nowhere.Method", "the dotted path of an importable class (ModuleNotFoundError"),

@@ -8,6 +8,7 @@ import sys
 
 import pytest
 import yaml
+from omegaconf import OmegaConf
 from scipy import stats
 
 from ris_torchrl.report import expected_runs, main, report, summarize
@@ -248,3 +249,19 @@ def test_heldout_statistics_pair_each_layout_and_count_only_the_held_out_ones():
     assert result["difference_ci95"] == pytest.approx(4.302653 * std / math.sqrt(3), rel=1e-5)
     assert result["p_value"] == pytest.approx(stats.ttest_1samp(differences, 0.0).pvalue)
     assert result["policy_return"] == pytest.approx(-605 / 3) and result["greedy_return"] == pytest.approx(-640 / 3)
+
+
+def test_status_counts_a_budget_for_learners_only():
+    """``ris-report --status``'s learner test: by the class ``algo.method`` names; configs written
+    before methods were named by class by their ``algo.kind``; an empty or unimportable one counts."""
+    from ris_torchrl.report.status import config_learns
+
+    def config(**algo):
+        return OmegaConf.create({"algo": algo} if algo else {})
+
+    assert config_learns(config(method="ris_torchrl.loops.OffPolicyMethod"))
+    assert not config_learns(config(method="ris_torchrl.policies.GreedyPolicy"))
+    assert not config_learns(config(name="greedy", kind="heuristic"))
+    assert config_learns(config(name="ipdqn", kind="pdqn"))
+    assert config_learns(config(method="my_project.NotOnThisPath"))
+    assert config_learns(config())

@@ -1,5 +1,6 @@
-"""The Hydra configs of ``ris-train``: the YAML groups in this package and the structured
-``env`` schema (every `SystemConfig` field, typed and validated)."""
+"""The Hydra configs of ``ris-train``: the YAML groups in this package, the structured ``env``
+config (every `SystemConfig` field, typed and validated) and the ``schema`` group (the trainer's
+and the methods' settings dataclasses, typed, each YAML naming its own)."""
 
 from pathlib import Path
 
@@ -42,8 +43,9 @@ def register_configs() -> None:
     store = ConfigStore.instance()
     group, name = SYSTEM_SCHEMA
     store.store(group=group, name=name, node=SystemConfig)
-    nodes = (GreedySettings, MethodSettings, OffPolicySettings, HybridPPOSettings, RolloutSettings, TrainerSettings)
-    for name, node in zip(SCHEMAS, nodes):
+    nodes = {"greedy": GreedySettings, "method": MethodSettings, "offpolicy": OffPolicySettings,
+             "ppo": HybridPPOSettings, "rollout": RolloutSettings, "trainer": TrainerSettings}  # fmt: skip
+    for name, node in nodes.items():
         store.store(group="schema", name=name, node=node)
     OmegaConf.register_new_resolver(METHODS_RESOLVER, method_lines, replace=True)
 
@@ -57,8 +59,7 @@ def preset(name: str) -> DictConfig:
 def method_label(name: str) -> str:
     """The display name (``algo.label``) of the package's method ``name``; ``name`` itself for
     a method that is not in the package."""
-    file = Path(__file__).parent / "algo" / f"{name}.yaml"
-    if not file.is_file():
+    if not (Path(__file__).parent / "algo" / f"{name}.yaml").is_file():
         return name
-    config = OmegaConf.load(file)
+    config = preset(name)
     return OmegaConf.select(config, "algo.label") or OmegaConf.select(config, "label") or name

@@ -213,8 +213,8 @@ class HybridPPOMethod:
     @staticmethod
     def check_config(cfg: DictConfig) -> None:
         """The checks across settings: the attention heads divide the embedding."""
-        if cfg.algo.embed_dim % cfg.algo.heads:
-            check("algo.heads", cfg.algo.heads, (lambda v: False, f"a divisor of algo.embed_dim={cfg.algo.embed_dim}"))
+        dim = cfg.algo.embed_dim
+        check("algo.heads", cfg.algo.heads, (lambda heads: dim % heads == 0, f"a divisor of algo.embed_dim={dim}"))
 
     @staticmethod
     def runs_on_any_device_count(algo: DictConfig) -> bool:

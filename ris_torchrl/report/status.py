@@ -66,11 +66,24 @@ def generations_written(directory: Path) -> int:
     return int(float(rows[-1]["generation"])) if rows else 0
 
 
+def config_learns(config) -> bool:
+    """Whether a run's config is a learner's (its budget counts): its ``algo.method`` class trains;
+    a config that names no importable class here (not written yet, written before methods were
+    named by class, or a user's method outside ``PYTHONPATH``) counts as a learner unless its
+    ``algo.kind`` says heuristic, as configs written before 2026-12-20 do."""
+    if OmegaConf.select(config, "algo.method") is not None:
+        try:
+            return method_learns(method_class(config.algo))
+        except ValueError:
+            pass
+    return OmegaConf.select(config, "algo.kind") != "heuristic"
+
+
 def run_status(directory: Path, overrides: dict[str, str]) -> RunStatus:
     """The state of one run directory (see the module docstring)."""
     config_file = directory / "config.yaml"
     config = OmegaConf.load(config_file) if config_file.is_file() else OmegaConf.create()
-    learns = "algo" in config and method_learns(method_class(config.algo))
+    learns = config_learns(config)
     budget = int(OmegaConf.select(config, "trainer.generations") or 0) if learns else 0
     started = directory / ".hydra" / "config.yaml"  # Hydra writes it when the job starts
     since = started.stat().st_mtime if started.is_file() else None
