@@ -139,9 +139,10 @@ def test_report_refuses_a_reference_outside_its_keys(tmp_path):
         )
 
 
-def test_redraw_draws_the_table_figures_from_results_csv_alone(tmp_path, monkeypatch):
+def test_redraw_draws_the_table_figures_and_tests_from_results_csv_alone(tmp_path, monkeypatch):
     """``ris-report --redraw``: a written report's bars drawn again from its results.csv (the runs
-    gone), with the same rows as the report drew them from the runs."""
+    gone), with the same rows as the report drew them from the runs, and its Welch tests against
+    the experiment's reference (compare: ipdqn) the same as the report computed from the runs."""
     import shutil
 
     import ris_torchrl.report.figures as figures
@@ -149,15 +150,28 @@ def test_redraw_draws_the_table_figures_from_results_csv_alone(tmp_path, monkeyp
     drawn = []
     bars = figures.bars
     monkeypatch.setattr(figures, "bars", lambda rows, *args: drawn.append(rows) or bars(rows, *args))
-    sweep = write_sweep(tmp_path / "sweep")
-    report([sweep], tmp_path / "compare")
+    aoi = {("ipdqn", 0): 10.0, ("ipdqn", 1): 14.0, ("a", 0): 30.0, ("a", 1): 33.0, ("a", 2): 39.0}
+    sweep = write_sweep(tmp_path / "sweep", aoi=aoi, incomplete=("ipdqn", 2), reference={"algo.name": "ipdqn"})
+    out = tmp_path / "compare"
+    report([sweep], out)
+    from_runs = list(csv.DictReader((out / "tests.csv").open()))
     shutil.rmtree(sweep)
-    (tmp_path / "compare" / "bars.png").unlink()
-    main(["--redraw", str(tmp_path / "compare")])  # the experiment named by the directory
-    assert (tmp_path / "compare" / "bars.png").stat().st_size > 0
+    for name in ("bars.png", "tests.csv", "tests.md"):
+        (out / name).unlink()
+    main(["--redraw", str(out)])  # the experiment named by the directory
+    assert (out / "bars.png").stat().st_size > 0
     assert drawn[1] == drawn[0]
+    from_table = list(csv.DictReader((out / "tests.csv").open()))
+    assert len(from_table) == len(from_runs) == 4  # a against ipdqn, each metric
+    for ours, theirs in zip(from_table, from_runs):
+        assert ours["metric"] == theirs["metric"]
+        for column in ("diff", "low", "high", "p", "df"):
+            assert float(ours[column]) == pytest.approx(float(theirs[column]), nan_ok=True), column
+    aoi_row = next(row for row in from_table if row["metric"] == "aoi")
+    assert float(aoi_row["p"]) == pytest.approx(stats.ttest_ind([30, 33, 39], [10, 14], equal_var=False).pvalue)
+    assert "Tested from results.csv" in (out / "tests.md").read_text()
     with pytest.raises(SystemExit):
-        main(["--redraw", str(tmp_path / "compare"), "--experiment", "no_such_experiment"])
+        main(["--redraw", str(out), "--experiment", "no_such_experiment"])
 
 
 def test_report_names_a_missing_sweep(tmp_path):

@@ -7,7 +7,8 @@ examples:
   ris-report --status multirun/scenarios/<time>                 finished, running, interrupted,
                                                                 not started; the time left
   ris-report --redraw docs/results/zmin                         a written report's bars, sweep
-                                                                and pareto figures drawn again
+                                                                and pareto figures drawn again,
+                                                                its tests written again
 
 files written (into --out, default <first sweep>/report/):
   results.csv, results.md   per group of runs (the swept values), each metric's mean, std and
@@ -30,6 +31,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import re
 import sys
 from importlib import resources
 from pathlib import Path
@@ -42,8 +44,10 @@ from .tables import (
     convergence_table,
     format_value,
     group_runs,
+    group_summaries,
     provenance_line,
     results_table,
+    table_summaries,
     trajectory_table,
     welch_rows,
     write_convergence,
@@ -81,6 +85,15 @@ def report_keys(settings: dict) -> tuple[list[str], str | None, list[str]]:
     return series, x, list(dict.fromkeys(series + ([x] if x else [])))
 
 
+def report_reference(settings: dict, keys: list[str]) -> dict[str, str]:
+    """The report block's reference (config path -> value), each path one of the report's keys."""
+    reference = {str(k): format_value(v) for k, v in (settings.get("reference") or {}).items()}
+    unknown = [k for k in reference if k not in keys]
+    if unknown:
+        raise ValueError(f"report.reference has {unknown[0]!r}: allowed the report's keys {', '.join(keys)}")
+    return reference
+
+
 def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
     """Write ``results.csv``, ``results.md``, ``seeds.csv``, the tests against ``report.reference``
     and the figures of the sweeps into ``out``; returns the table rows."""
@@ -99,12 +112,9 @@ def report(sweep_dirs: list[Path], out: Path) -> list[dict]:
     note = provenance_line(runs)  # the runs' dates and commits, under every table
     write_tables(rows, keys, missing, len(asked), out, broken, note)
     write_seeds(groups, keys, out)
-    reference = {str(k): format_value(v) for k, v in (settings.get("reference") or {}).items()}
-    unknown = [k for k in reference if k not in keys]
-    if unknown:
-        raise ValueError(f"report.reference has {unknown[0]!r}: allowed the report's keys {', '.join(keys)}")
+    reference = report_reference(settings, keys)
     if reference:
-        write_tests(welch_rows(groups, keys, reference), keys, reference, out, note)
+        write_tests(welch_rows(group_summaries(groups), keys, reference), keys, reference, out, note)
     if rows:
         for figure in settings.get("figures", ["bars"]):
             if figure in TABLE_FIGURES:
@@ -161,8 +171,10 @@ def draw_run_figure(
 
 def redraw(directory: Path, experiment: str) -> list[str]:
     """Draw the table figures (bars, sweep, pareto) of a written report again from its
-    ``results.csv`` and the report block of ``conf/experiment/<experiment>.yaml``: today's labels
-    on a sweep whose runs are gone. Returns the figures drawn."""
+    ``results.csv`` and the report block of ``conf/experiment/<experiment>.yaml``, and write its
+    tests against ``report.reference`` from the same table (Welch's test needs only each group's
+    mean, standard deviation and seeds): today's labels and tests on a sweep whose runs are gone.
+    Returns the files drawn or written."""
     path = resources.files("ris_torchrl") / "conf" / "experiment" / f"{experiment}.yaml"
     if not path.is_file():
         raise FileNotFoundError(f"no conf/experiment/{experiment}.yaml: name the experiment with --experiment")
@@ -174,6 +186,13 @@ def redraw(directory: Path, experiment: str) -> list[str]:
     drawn = [figure for figure in settings.get("figures", ["bars"]) if figure in TABLE_FIGURES]
     for figure in drawn:
         draw_table_figure(figure, rows, keys, settings, directory)
+    reference = report_reference(settings, keys)
+    if reference:
+        written = (directory / "results.md").read_text()
+        origin = re.search(r"Runs of [^.]*\.", written)  # the runs' dates and commits, where the table has them
+        note = " ".join([origin.group(0) if origin else "", "Tested from results.csv (each group's mean, standard deviation and seeds)."])
+        write_tests(welch_rows(table_summaries(rows, keys), keys, reference), keys, reference, directory, note.strip())
+        drawn.append("tests")
     return drawn
 
 
@@ -199,7 +218,8 @@ def main(argv: list[str] | None = None) -> None:
     )
     parser.add_argument(
         "--redraw", action="store_true",
-        help="the arguments are written reports (results.csv): draw their bars, sweep and pareto figures again",
+        help="the arguments are written reports (results.csv): draw their bars, sweep and pareto figures "
+        "and write their tests again",
     )  # fmt: skip
     parser.add_argument("--experiment", default=None, help="--redraw: the experiment (default: the directory's name)")
     args = parser.parse_args(argv)
@@ -220,7 +240,7 @@ def main(argv: list[str] | None = None) -> None:
                 drawn = redraw(directory, args.experiment or directory.name)
             except FileNotFoundError as error:
                 parser.error(str(error))
-            print(f"{directory}: {', '.join(drawn) or 'no table figure'} drawn again")
+            print(f"{directory}: {', '.join(drawn) or 'nothing'} drawn again")
         return
     out = args.out or args.sweeps[0] / "report"
     try:

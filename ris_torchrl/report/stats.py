@@ -19,19 +19,18 @@ def summarize(values: list[float]) -> dict[str, float]:
     return {"n": n, "mean": mean, "std": std, "ci95": float(stats.t.ppf(0.975, n - 1)) * std / math.sqrt(n)}
 
 
-def welch(values: list[float], reference: list[float]) -> dict[str, float]:
+def welch(values: dict[str, float], reference: dict[str, float]) -> dict[str, float]:
     """Welch's two-sided t-test of mean(values) - mean(reference) (unequal variances,
-    Welch-Satterthwaite degrees of freedom): the difference, its 95 % interval and the p-value
+    Welch-Satterthwaite degrees of freedom) from the two sides' `summarize` (n, mean, std), so a
+    written table tests as its runs would: the difference, its 95 % interval and the p-value
     (NaN with fewer than two values on a side, or no spread on both)."""
     from scipy import stats
 
-    diff = (sum(values) / len(values) if values else math.nan) - (
-        sum(reference) / len(reference) if reference else math.nan
-    )
+    a, b = values, reference
+    diff = a["mean"] - b["mean"]
     nan = {"diff": diff, "low": math.nan, "high": math.nan, "p": math.nan, "df": math.nan}
-    if len(values) < 2 or len(reference) < 2:
+    if a["n"] < 2 or b["n"] < 2:
         return nan
-    a, b = summarize(values), summarize(reference)
     va, vb = a["std"] ** 2 / a["n"], b["std"] ** 2 / b["n"]
     if va + vb == 0:
         return nan

@@ -158,22 +158,40 @@ def write_seeds(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> N
                 writer.writerow([*group, run.value("seed"), *metrics, *run.provenance, run.directory])
 
 
-def welch_rows(groups: dict[tuple, list[Run]], keys: list[str], reference: dict[str, str]) -> list[dict]:
+def group_summaries(groups: dict[tuple, list[Run]]) -> dict[tuple, dict[str, dict[str, float]]]:
+    """Per group and metric, `summarize` of its runs' values: what `welch_rows` tests."""
+    return {
+        group: {m: summarize([run.summary[m] for run in members if m in run.summary]) for m in SUMMARY_COLUMNS}
+        for group, members in groups.items()
+    }
+
+
+def table_summaries(rows: list[dict], keys: list[str]) -> dict[tuple, dict[str, dict[str, float]]]:
+    """The same from a written ``results.csv``'s rows (its means, standard deviations and seeds)."""
+    return {
+        tuple(row[k] for k in keys): {
+            m: {"n": row["n"], "mean": row[f"{m}_mean"], "std": row[f"{m}_std"]} for m in SUMMARY_COLUMNS
+        }
+        for row in rows
+    }
+
+
+def welch_rows(summaries: dict[tuple, dict[str, dict]], keys: list[str], reference: dict[str, str]) -> list[dict]:
     """Welch's t-test of each group against its reference group, for each metric: the group with
-    the ``reference`` values (key -> value) in place of its own and its other keys unchanged."""
-    index = {tuple(format_value(v) for v in group): group for group in groups}
+    the ``reference`` values (key -> value) in place of its own and its other keys unchanged;
+    ``summaries`` from `group_summaries` or `table_summaries`."""
+    index = {tuple(format_value(v) for v in group): group for group in summaries}
     rows = []
-    for group, members in groups.items():
+    for group, metrics in summaries.items():
         wanted = tuple(reference.get(k, format_value(v)) for k, v in zip(keys, group))
         other = index.get(wanted)
         if other is None or other == group:
             continue
-        for metric in SUMMARY_COLUMNS:
-            values = [run.summary[metric] for run in members if metric in run.summary]
-            baseline = [run.summary[metric] for run in groups[other] if metric in run.summary]
-            result = welch(values, baseline)
+        for metric, values in metrics.items():
+            baseline = summaries[other][metric]
             rows.append({**dict(zip(keys, group)), "reference": ", ".join(map(format_value, other)),
-                         "metric": metric, "n": len(values), "n_reference": len(baseline), **result})  # fmt: skip
+                         "metric": metric, "n": values["n"], "n_reference": baseline["n"],
+                         **welch(values, baseline)})  # fmt: skip
     return rows
 
 
