@@ -13,8 +13,9 @@ SOURCE = Path(__file__).resolve().parent
 
 
 def commit() -> str:
-    """The source tree's commit (short hash, ``+dirty`` with uncommitted changes to tracked
-    files), or ``v<version>`` where the package is not a git checkout."""
+    """The source tree's commit (short hash, ``+dirty`` with uncommitted changes to the package's
+    tracked files: code and configs; a change to the docs or to committed runs leaves a result
+    as it was), or ``v<version>`` where the package is not a git checkout."""
 
     def git(*args: str) -> str:
         done = subprocess.run(["git", "-C", str(SOURCE), *args], capture_output=True, text=True, timeout=10, check=True)
@@ -22,7 +23,7 @@ def commit() -> str:
 
     try:
         head = git("rev-parse", "--short", "HEAD")
-        return head + ("+dirty" if git("status", "--porcelain", "--untracked-files=no") else "")
+        return head + ("+dirty" if git("status", "--porcelain", "--untracked-files=no", "--", ".") else "")
     except (OSError, subprocess.SubprocessError):
         return f"v{__version__}"
 
