@@ -190,8 +190,9 @@ def redraw(directory: Path, experiment: str) -> list[str]:
     if reference:
         written = (directory / "results.md").read_text()
         origin = re.search(r"Runs of [^.]*\.", written)  # the runs' dates and commits, where the table has them
-        note = " ".join([origin.group(0) if origin else "", "Tested from results.csv (each group's mean, standard deviation and seeds)."])
-        write_tests(welch_rows(table_summaries(rows, keys), keys, reference), keys, reference, directory, note.strip())
+        note = "Tested from results.csv (each group's mean, standard deviation and seeds)."
+        note = f"{origin.group(0)} {note}" if origin else note
+        write_tests(welch_rows(table_summaries(rows, keys), keys, reference), keys, reference, directory, note)
         drawn.append("tests")
     return drawn
 
