@@ -195,6 +195,38 @@ def test_readme_table_is_the_beat_greedy_report():
     assert sorted(shown) == sorted(report) == sorted(experiment["hydra"]["sweeper"]["params"]["algo"].split(","))
 
 
+QUOTED = {
+    "interval": re.compile(r"-?\d+(?:\.\d+)? ± \d+(?:\.\d+)?"),  # mean ± 95 % half-width
+    "difference": re.compile(r"(?<=interval )\[-?\d+(?:\.\d+)?, -?\d+(?:\.\d+)?\]"),  # a test's 95 % interval
+    "p-value": re.compile(r"(?<=p = )\d(?:[\d.e-]*\d)?"),
+}
+
+
+def quoted_numbers(text: str, report: bool = False) -> dict[str, set[str]]:
+    """The statistics a text quotes, by kind (`QUOTED`); a ``report``'s test intervals and
+    p-values also as its tests' last two columns."""
+    found = {kind: set(pattern.findall(text)) for kind, pattern in QUOTED.items()}
+    if report:
+        found["difference"] |= set(re.findall(r"\| (\[-?[\d.]+, -?[\d.]+\]) \|", text))
+        found["p-value"] |= set(re.findall(r"\| (\d(?:[\d.e-]*\d)?) \|$", text, re.M))
+    return found
+
+
+def test_every_statistic_on_the_pages_is_in_a_generated_report():
+    """Each mean ± 95 % half-width, test interval [low, high] and p-value on the README and the
+    index, results and agents pages is written in a report that ``ris-report`` generated under
+    docs/results/ (its tables, tests, held-out or convergence tables), so a page quotes a result
+    and never types one of its own."""
+    reports = "\n".join(path.read_text() for path in sorted((DOCS / "results").rglob("*.md")))
+    known = quoted_numbers(reports, report=True)
+    unknown = []
+    for page in ("README.md", "docs/index.md", "docs/results.md", "docs/agents.md"):
+        text = (ROOT / page).read_text()
+        for kind, numbers in quoted_numbers(text).items():
+            unknown += [f"{page}: {kind} {number}" for number in sorted(numbers - known[kind])]
+    assert not unknown, "not in any report under docs/results/:\n" + "\n".join(unknown)
+
+
 def page_commands(page: str) -> list[str]:
     """The shell commands of a page's bash blocks, one per line: comments and optional
     ``[...]`` parts dropped, a chain ``a && b`` reduced to its last command (the install steps)."""
