@@ -1,0 +1,3 @@
+- algo=dqn
+- seed=0
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=dqn
+- seed=1
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=dqn
+- seed=2
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=dqn
+- seed=3
+- +experiment=compare

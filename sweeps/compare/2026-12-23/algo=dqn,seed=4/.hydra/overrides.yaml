@@ -1,0 +1,3 @@
+- algo=dqn
+- seed=4
+- +experiment=compare

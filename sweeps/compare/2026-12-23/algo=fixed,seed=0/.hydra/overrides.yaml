@@ -1,0 +1,3 @@
+- algo=fixed
+- seed=0
+- +experiment=compare

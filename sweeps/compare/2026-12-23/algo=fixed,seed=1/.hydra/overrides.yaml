@@ -1,0 +1,3 @@
+- algo=fixed
+- seed=1
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=fixed
+- seed=2
+- +experiment=compare

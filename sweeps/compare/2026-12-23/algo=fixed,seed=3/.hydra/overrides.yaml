@@ -1,0 +1,3 @@
+- algo=fixed
+- seed=3
+- +experiment=compare

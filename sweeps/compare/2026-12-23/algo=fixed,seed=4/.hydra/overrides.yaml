@@ -1,0 +1,3 @@
+- algo=fixed
+- seed=4
+- +experiment=compare

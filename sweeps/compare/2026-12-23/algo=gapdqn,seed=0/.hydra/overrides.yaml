@@ -1,0 +1,3 @@
+- algo=gapdqn
+- seed=0
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=gapdqn
+- seed=1
+- +experiment=compare

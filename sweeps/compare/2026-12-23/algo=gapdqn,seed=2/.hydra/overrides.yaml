@@ -1,0 +1,3 @@
+- algo=gapdqn
+- seed=2
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=gapdqn
+- seed=3
+- +experiment=compare

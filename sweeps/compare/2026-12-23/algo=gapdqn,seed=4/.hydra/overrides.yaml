@@ -1,0 +1,3 @@
+- algo=gapdqn
+- seed=4
+- +experiment=compare

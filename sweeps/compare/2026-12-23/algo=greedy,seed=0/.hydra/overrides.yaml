@@ -1,0 +1,3 @@
+- algo=greedy
+- seed=0
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=greedy
+- seed=1
+- +experiment=compare

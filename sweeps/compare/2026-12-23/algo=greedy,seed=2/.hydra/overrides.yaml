@@ -1,0 +1,3 @@
+- algo=greedy
+- seed=2
+- +experiment=compare

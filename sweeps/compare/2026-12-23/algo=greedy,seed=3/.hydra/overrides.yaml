@@ -1,0 +1,3 @@
+- algo=greedy
+- seed=3
+- +experiment=compare

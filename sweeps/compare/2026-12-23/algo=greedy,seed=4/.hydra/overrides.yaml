@@ -1,0 +1,3 @@
+- algo=greedy
+- seed=4
+- +experiment=compare

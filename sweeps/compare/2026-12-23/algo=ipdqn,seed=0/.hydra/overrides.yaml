@@ -1,0 +1,3 @@
+- algo=ipdqn
+- seed=0
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=ipdqn
+- seed=1
+- +experiment=compare

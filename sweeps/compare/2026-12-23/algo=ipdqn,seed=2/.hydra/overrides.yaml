@@ -1,0 +1,3 @@
+- algo=ipdqn
+- seed=2
+- +experiment=compare

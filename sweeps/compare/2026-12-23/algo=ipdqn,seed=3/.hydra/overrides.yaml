@@ -1,0 +1,3 @@
+- algo=ipdqn
+- seed=3
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=ipdqn
+- seed=4
+- +experiment=compare

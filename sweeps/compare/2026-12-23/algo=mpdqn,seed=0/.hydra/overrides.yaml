@@ -1,0 +1,3 @@
+- algo=mpdqn
+- seed=0
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=mpdqn
+- seed=1
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=mpdqn
+- seed=2
+- +experiment=compare

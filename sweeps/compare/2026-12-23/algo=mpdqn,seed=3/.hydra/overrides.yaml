@@ -1,0 +1,3 @@
+- algo=mpdqn
+- seed=3
+- +experiment=compare

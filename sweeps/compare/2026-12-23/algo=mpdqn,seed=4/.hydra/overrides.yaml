@@ -1,0 +1,3 @@
+- algo=mpdqn
+- seed=4
+- +experiment=compare

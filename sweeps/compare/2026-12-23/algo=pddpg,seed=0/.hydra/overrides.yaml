@@ -1,0 +1,3 @@
+- algo=pddpg
+- seed=0
+- +experiment=compare

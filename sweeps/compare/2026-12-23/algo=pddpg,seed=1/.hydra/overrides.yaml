@@ -1,0 +1,3 @@
+- algo=pddpg
+- seed=1
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=pddpg
+- seed=2
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=pddpg
+- seed=3
+- +experiment=compare

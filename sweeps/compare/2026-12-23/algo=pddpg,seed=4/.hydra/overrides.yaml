@@ -1,0 +1,3 @@
+- algo=pddpg
+- seed=4
+- +experiment=compare

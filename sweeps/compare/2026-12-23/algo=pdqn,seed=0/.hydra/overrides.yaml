@@ -1,0 +1,3 @@
+- algo=pdqn
+- seed=0
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=pdqn
+- seed=1
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=pdqn
+- seed=2
+- +experiment=compare

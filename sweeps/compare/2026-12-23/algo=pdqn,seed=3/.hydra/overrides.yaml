@@ -1,0 +1,3 @@
+- algo=pdqn
+- seed=3
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=pdqn
+- seed=4
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=random
+- seed=0
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=random
+- seed=1
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=random
+- seed=2
+- +experiment=compare

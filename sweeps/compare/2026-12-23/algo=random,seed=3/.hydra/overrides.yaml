@@ -1,0 +1,3 @@
+- algo=random
+- seed=3
+- +experiment=compare

@@ -1,0 +1,3 @@
+- algo=random
+- seed=4
+- +experiment=compare
