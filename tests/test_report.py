@@ -169,7 +169,10 @@ def test_redraw_draws_the_table_figures_and_tests_from_results_csv_alone(tmp_pat
             assert float(ours[column]) == pytest.approx(float(theirs[column]), nan_ok=True), column
     aoi_row = next(row for row in from_table if row["metric"] == "aoi")
     assert float(aoi_row["p"]) == pytest.approx(stats.ttest_ind([30, 33, 39], [10, 14], equal_var=False).pvalue)
-    assert "Tested from results.csv" in (out / "tests.md").read_text()
+    tested = (out / "tests.md").read_text()
+    assert "Tested from results.csv" in tested
+    origin = next(line for line in (out / "results.md").read_text().splitlines() if "Runs of " in line)
+    assert origin.split("Runs of ")[1] in tested  # the runs' dates and commits, kept from the table
     with pytest.raises(SystemExit):
         main(["--redraw", str(out), "--experiment", "no_such_experiment"])
 

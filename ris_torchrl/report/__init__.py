@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import re
 import sys
 from importlib import resources
 from pathlib import Path
@@ -55,6 +54,7 @@ from .tables import (
     write_seeds,
     write_tables,
     write_tests,
+    written_provenance,
 )
 
 __all__ = ["Run", "collect", "expected_runs", "main", "report", "summarize"]
@@ -188,10 +188,8 @@ def redraw(directory: Path, experiment: str) -> list[str]:
         draw_table_figure(figure, rows, keys, settings, directory)
     reference = report_reference(settings, keys)
     if reference:
-        written = (directory / "results.md").read_text()
-        origin = re.search(r"Runs of [^.]*\.", written)  # the runs' dates and commits, where the table has them
-        note = "Tested from results.csv (each group's mean, standard deviation and seeds)."
-        note = f"{origin.group(0)} {note}" if origin else note
+        origin = written_provenance((directory / "results.md").read_text())
+        note = f"{origin} Tested from results.csv (each group's mean, standard deviation and seeds).".strip()
         write_tests(welch_rows(table_summaries(rows, keys), keys, reference), keys, reference, directory, note)
         drawn.append("tests")
     return drawn

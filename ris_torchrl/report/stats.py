@@ -19,14 +19,13 @@ def summarize(values: list[float]) -> dict[str, float]:
     return {"n": n, "mean": mean, "std": std, "ci95": float(stats.t.ppf(0.975, n - 1)) * std / math.sqrt(n)}
 
 
-def welch(values: dict[str, float], reference: dict[str, float]) -> dict[str, float]:
-    """Welch's two-sided t-test of mean(values) - mean(reference) (unequal variances,
-    Welch-Satterthwaite degrees of freedom) from the two sides' `summarize` (n, mean, std), so a
-    written table tests as its runs would: the difference, its 95 % interval and the p-value
-    (NaN with fewer than two values on a side, or no spread on both)."""
+def welch(a: dict[str, float], b: dict[str, float]) -> dict[str, float]:
+    """Welch's two-sided t-test of mean(a) - mean(b) (unequal variances, Welch-Satterthwaite
+    degrees of freedom) from the two sides' `summarize` (n, mean, std), so a written table tests
+    as its runs would: the difference, its 95 % interval and the p-value (NaN with fewer than two
+    values on a side, or no spread on both)."""
     from scipy import stats
 
-    a, b = values, reference
     diff = a["mean"] - b["mean"]
     nan = {"diff": diff, "low": math.nan, "high": math.nan, "p": math.nan, "df": math.nan}
     if a["n"] < 2 or b["n"] < 2:

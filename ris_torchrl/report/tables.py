@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import math
+import re
 from pathlib import Path
 
 from .runs import Run, common_generations
@@ -143,6 +144,12 @@ def provenance_line(runs: list[Run]) -> str:
     dates = sorted({run.provenance[1] for run in runs})
     span = dates[0] if len(dates) == 1 else f"{dates[0]} to {dates[-1]}"
     return f"Runs of {span} at commit{'s' if len(commits) > 1 else ''} {', '.join(commits)}."
+
+
+def written_provenance(markdown: str) -> str:
+    """The `provenance_line` a written table carries ("" where it has none: older reports)."""
+    found = re.search(r"Runs of [^.]*\.", markdown)
+    return found.group(0) if found else ""
 
 
 def write_seeds(groups: dict[tuple, list[Run]], keys: list[str], out: Path) -> None:
