@@ -30,6 +30,7 @@ from ..modules.ppo import (
     HybridPolicyNet,
     PriorLogits,
     collection_policy,
+    input_norms,
     make_candidate_actor,
     make_hybrid_actor,
     make_value,
@@ -99,23 +100,26 @@ def _mlp_modules(algo: DictConfig, env: EnvBase):
     n_slots = env.config.n_slots if isinstance(env, RISUAVEnv) else None
     observation_size = env.observation_spec["observation"].shape[-1]
     hidden, layout = list(algo.hidden_sizes), None
-    if algo.action == "candidates":
-        candidates = GreedyCandidates(env)
-        inputs = FlatInput(n_slots, candidates)
-        logits = PriorLogits(inputs.in_features(observation_size), candidates.size, hidden, algo.greedy_prior)
-        actor = make_candidate_actor(logits, "policy_input")
+    candidates = GreedyCandidates(env) if algo.action == "candidates" else None
+    inputs = FlatInput(n_slots, candidates)
+    size = inputs.in_features(observation_size)
+    norm_size = size if algo.obs_norm else None
+    if candidates is not None:
+        logits = PriorLogits(size, candidates.size, hidden, algo.greedy_prior)
+        actor = make_candidate_actor(logits, "policy_input", norm_size)
     else:
         layout = HybridActionLayout.from_spec(env.action_spec, getattr(env, "param_sizes", None))
-        inputs = FlatInput(n_slots)
-        net = HybridPolicyNet(inputs.in_features(observation_size), layout, hidden, algo.init_std)
-        actor = make_hybrid_actor(net, "policy_input", layout)
-    return actor, make_value(observation_size, n_slots, hidden), inputs, layout
+        net = HybridPolicyNet(size, layout, hidden, algo.init_std)
+        actor = make_hybrid_actor(net, "policy_input", layout, norm_size)
+    return actor, make_value(observation_size, n_slots, hidden, algo.obs_norm), inputs, layout
 
 
 def _attention_modules(algo: DictConfig, env: EnvBase):
     """Actor, value, tokens and hybrid layout (None over candidates) of the attention networks."""
     if not isinstance(env, RISUAVEnv):
         raise ValueError("algo.network=attention needs a RISUAVEnv (its per-device tokens): allowed mlp for other envs")
+    if algo.obs_norm:
+        raise ValueError("algo.obs_norm=true normalises the flat input of algo.network=mlp: allowed false with attention")
     sizes = dict(dim=algo.embed_dim, heads=algo.heads, layers=algo.attention_layers)
     layout = None
     if algo.action == "candidates":
@@ -155,6 +159,19 @@ def estimate_advantages(parts: HPPOParts, batch: TensorDict) -> None:
         parts.loss.value_estimator(batch)
 
 
+def update_input_norms(parts: HPPOParts, batch: TensorDict) -> None:
+    """``algo.obs_norm``: add a generation's policy and value inputs to their norms' running
+    statistics, after the update (so the stored log-probs stay those of the policy being trained)."""
+    norms = input_norms(parts.actor) + input_norms(parts.value)
+    if not norms:
+        return
+    states = batch.select(*parts.value.in_keys, "policy_input", strict=False)
+    with torch.no_grad():
+        parts.value(states)  # writes the value's input
+    for norm in norms:
+        norm.update(states[norm.in_keys[0]])
+
+
 def ppo_update(loss: ClipPPOLoss, optimizer, data, algo: DictConfig, generator: torch.Generator) -> dict:
     """The update step of hybrid PPO on one generation's transitions (advantages already in
     ``data``): ``algo.epochs`` passes of shuffled minibatches, each one step of the summed
@@ -182,6 +199,7 @@ class HybridPPOSettings(MethodSettings):
     train_phase: str | None = setting(nullable(one_of(*PHASE_CONTROLLERS)))
     network: str = setting(one_of("mlp", "attention"))
     hidden_sizes: list[int] = setting(HIDDEN_SIZES)
+    obs_norm: bool = setting(BOOLEAN)
     embed_dim: int = setting(integer(1, 4096))
     heads: int = setting(integer(1, 64))
     attention_layers: int = setting(integer(1, 16))
@@ -286,6 +304,7 @@ class HybridPPOMethod:
         loss = self.parts.loss
         data = batch.reshape(-1).select(*loss.in_keys, "advantage", "value_target", strict=False)
         means = ppo_update(loss, self.optimizer, data, self.algo, self.generator)
+        update_input_norms(self.parts, batch)
         self.schedule.step()
         update_s = time.perf_counter() - tic
 

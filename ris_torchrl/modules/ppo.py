@@ -28,6 +28,7 @@ from tensordict.nn import (
 )
 from torch import distributions as D
 from torch import nn
+from torchrl.envs import ObservationNorm
 from torchrl.modules import MLP, ProbabilisticActor, TanhNormal, ValueOperator
 
 from ..envs.ris_uav import PARAMS_PER_DEVICE
@@ -37,6 +38,7 @@ DISCRETE, PARAMS = ("action", "discrete"), ("action", "params")
 LOG_PROB_KEYS = [("action", "discrete_log_prob"), ("action", "params_log_prob")]
 ENTROPY_KEYS = [("action", "discrete_entropy"), ("action", "params_entropy")]
 CANDIDATE = ("action", "candidate")
+MIN_INPUT_SCALE = 0.01  # floor of a normalised input's std: inputs lie in [0, 1], rare ones stay bounded
 
 
 def use_component_log_probs() -> None:
@@ -80,6 +82,45 @@ def masked_entropy(dist: CompositeDistribution, discrete: torch.Tensor, layout: 
     return TensorDict(entropies, batch_size=discrete.shape)
 
 
+class RunningInputNorm(ObservationNorm):
+    """TorchRL's ``ObservationNorm`` (``(x - loc) / scale``) of a network's input ``in_key``,
+    written to ``in_key + "_normalized"``, whose loc and scale follow the running mean and std of
+    the inputs shown to `update` (the identity until then). The running sums are buffers, so they
+    travel with the network's parameters (checkpoints, evaluation, exact resume)."""
+
+    def __init__(self, in_key: str, size: int):
+        super().__init__(loc=torch.zeros(size), scale=torch.ones(size), in_keys=[in_key],
+                         out_keys=[f"{in_key}_normalized"], standard_normal=True)  # fmt: skip
+        for name in ("count", "total", "total_sq"):
+            self.register_buffer(name, torch.zeros(() if name == "count" else size, dtype=torch.float64))
+
+    @torch.no_grad()
+    def update(self, inputs: torch.Tensor) -> None:
+        """Add ``inputs`` (..., size) to the running sums, then set loc and scale from them."""
+        flat = inputs.reshape(-1, inputs.shape[-1]).double()
+        self.count += flat.shape[0]
+        self.total += flat.sum(0)
+        self.total_sq += flat.square().sum(0)
+        mean = self.total / self.count
+        std = (self.total_sq / self.count - mean.square()).clamp_min(0.0).sqrt()
+        self.loc.copy_(mean)
+        self.scale.copy_(std.clamp_min(MIN_INPUT_SCALE))
+
+
+def normalized_input(wrap, in_key: str, size: int | None):
+    """``wrap(key)`` (a ``TensorDictModule`` reading ``key``) on ``in_key``, or, given the input's
+    ``size``, on its `RunningInputNorm`."""
+    if size is None:
+        return wrap(in_key)
+    norm = RunningInputNorm(in_key, size)
+    return TensorDictSequential(norm, wrap(norm.out_keys[0]))
+
+
+def input_norms(module: nn.Module) -> list[RunningInputNorm]:
+    """The `RunningInputNorm` modules inside ``module``."""
+    return [m for m in module.modules() if isinstance(m, RunningInputNorm)]
+
+
 class HybridPolicyNet(nn.Module):
     """Observation (..., D) -> logits (..., K), Gaussian loc (..., P) and scale (..., P): one tanh
     MLP trunk, a linear head per output (initialised small, so the first policy is near
@@ -117,19 +158,17 @@ class MaskedLogProb(TensorDictModuleBase):
         return tensordict
 
 
-def make_hybrid_actor(net: nn.Module, in_key, layout: HybridActionLayout) -> ProbabilisticActor:
+def make_hybrid_actor(net: nn.Module, in_key, layout: HybridActionLayout, norm_size: int | None = None) -> ProbabilisticActor:
     """The hybrid policy of ``net`` (``in_key`` -> logits (..., K), loc and scale (..., P):
-    `HybridPolicyNet` or `ris_torchrl.modules.attention.DeviceHybridNet`): writes
-    ``("action", "discrete")``, ``("action", "params")`` and their (unmasked) log-probs; follow it
-    with `MaskedLogProb` when collecting."""
+    `HybridPolicyNet` or `ris_torchrl.modules.attention.DeviceHybridNet`), behind a
+    `RunningInputNorm` of ``norm_size`` inputs if given: writes ``("action", "discrete")``,
+    ``("action", "params")`` and their (unmasked) log-probs; follow it with `MaskedLogProb` when
+    collecting."""
     use_component_log_probs()
-    net = TensorDictModule(
-        net,
-        in_keys=[in_key],
-        out_keys=[("dist", "discrete", "logits"), ("dist", "params", "loc"), ("dist", "params", "scale")],
-    )
+    out_keys = [("dist", "discrete", "logits"), ("dist", "params", "loc"), ("dist", "params", "scale")]
+    module = normalized_input(lambda key: TensorDictModule(net, in_keys=[key], out_keys=out_keys), in_key, norm_size)
     return ProbabilisticActor(
-        net,
+        module,
         in_keys={"params": "dist"},  # CompositeDistribution(params=...)
         out_keys=[DISCRETE, PARAMS],
         distribution_class=CompositeDistribution,
@@ -160,13 +199,14 @@ class PriorLogits(nn.Module):
         return self.net(features) + self.prior
 
 
-def make_candidate_actor(logits: nn.Module, in_key) -> ProbabilisticActor:
+def make_candidate_actor(logits: nn.Module, in_key, norm_size: int | None = None) -> ProbabilisticActor:
     """A categorical policy over candidate actions with the logits of ``logits`` (``in_key`` ->
-    (..., K): `PriorLogits` or `ris_torchrl.modules.attention.PointerLogits`): writes
-    ``("action", "candidate")`` and its log-prob."""
-    net = TensorDictModule(logits, in_keys=[in_key], out_keys=["logits"])
+    (..., K): `PriorLogits` or `ris_torchrl.modules.attention.PointerLogits`), behind a
+    `RunningInputNorm` of ``norm_size`` inputs if given: writes ``("action", "candidate")`` and
+    its log-prob."""
+    module = normalized_input(lambda key: TensorDictModule(logits, in_keys=[key], out_keys=["logits"]), in_key, norm_size)
     return ProbabilisticActor(
-        net,
+        module,
         in_keys=["logits"],
         out_keys=[CANDIDATE],
         distribution_class=D.Categorical,
@@ -215,15 +255,16 @@ class FlatInput(TensorDictModuleBase):
         return tensordict
 
 
-def make_value(observation_size: int, n_slots: int | None, hidden_sizes: Sequence[int]) -> TensorDictSequential:
+def make_value(
+    observation_size: int, n_slots: int | None, hidden_sizes: Sequence[int], normalize: bool = False
+) -> TensorDictSequential:
     """The state-value network V(s) (a tanh MLP) on the observation and (``n_slots``) the time,
-    writing ``"state_value"``."""
+    behind a `RunningInputNorm` if ``normalize``, writing ``"state_value"``."""
     inputs = FlatInput(n_slots, out_key="value_input")
-    net = MLP(
-        in_features=inputs.in_features(observation_size), out_features=1, num_cells=list(hidden_sizes),
-        activation_class=nn.Tanh,
-    )  # fmt: skip
-    return TensorDictSequential(inputs, ValueOperator(net, in_keys=["value_input"]))
+    size = inputs.in_features(observation_size)
+    net = MLP(in_features=size, out_features=1, num_cells=list(hidden_sizes), activation_class=nn.Tanh)
+    value = normalized_input(lambda key: ValueOperator(net, in_keys=[key]), "value_input", size if normalize else None)
+    return TensorDictSequential(inputs, value)
 
 
 def candidate_action(discrete: torch.Tensor, params: torch.Tensor, pick: torch.Tensor):
