@@ -20,8 +20,9 @@ from hybrid_tasks import HybridBandit, ToyHybridGym
 from ris_torchrl import RISUAVEnv, SystemConfig, checkpoint
 from ris_torchrl.envs import HybridGymEnv
 from ris_torchrl.loops import build_hppo, estimate_advantages
+from ris_torchrl.loops.onpolicy import policy_factory, update_input_norms
 from ris_torchrl.modules.layout import HybridActionLayout
-from ris_torchrl.modules.ppo import LOG_PROB_KEYS
+from ris_torchrl.modules.ppo import LOG_PROB_KEYS, MIN_INPUT_SCALE, RunningInputNorm, input_norms
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 
@@ -75,6 +76,59 @@ def test_the_ratio_is_one_before_the_first_gradient_step(action, network):
     assert out["max_ratio"].item() == pytest.approx(1.0, abs=1e-5)
 
 
+def test_the_running_input_norm_standardises_by_everything_it_was_shown():
+    """After two updates, loc and scale are the mean and (population) std of both batches
+    together; a constant input gets the floor scale; before any update it is the identity."""
+    torch.manual_seed(0)
+    norm = RunningInputNorm("x", 3)
+    x = torch.rand(5, 3)
+    assert torch.equal(norm(TensorDict(x=x))["x_normalized"], x)
+    first, second = torch.rand(40, 3) * 4 + 1, torch.rand(7, 2, 3)
+    first[:, 2], second[..., 2] = 0.5, 0.5
+    norm.update(first)
+    norm.update(second)
+    seen = torch.cat([first, second.reshape(-1, 3)])
+    assert torch.allclose(norm.loc[:2], seen.mean(0)[:2], atol=1e-6)
+    assert torch.allclose(norm.scale[:2], seen.std(0, unbiased=False)[:2], atol=1e-6)
+    assert norm.scale[2].item() == pytest.approx(MIN_INPUT_SCALE)
+    assert torch.allclose(norm(TensorDict(x=x))["x_normalized"], (x - norm.loc) / norm.scale)
+
+
+@pytest.mark.parametrize("network", ["mlp", "attention"])
+@pytest.mark.parametrize("action", ["hybrid", "candidates"])
+def test_normalised_inputs_move_between_generations_only(action, network):
+    """``algo.obs_norm``: after a generation's update the norms hold that generation's
+    statistics (per feature, over samples and tokens), the loss sees them (the ratio at the next
+    generation's first step is 1), and the evaluation policy built from the actor's parameters
+    acts as the actor does."""
+    env = RISUAVEnv(SystemConfig(n_slots=8, n_devices=4, resample_layout=True), batch_size=(6,), seed=0)
+    algo = hppo_algo(f"algo.action={action}", f"algo.network={network}", "algo.obs_norm=true")
+    parts = build_hppo(algo, env)
+    norms = input_norms(parts.actor) + input_norms(parts.value)
+    assert len(norms) == 2
+    collector = Collector(env, parts.policy, frames_per_batch=48, total_frames=-1, auto_register_policy_transforms=False)
+    batches = iter(collector)
+    first = next(batches)
+    estimate_advantages(parts, first)
+    update_input_norms(parts, first)
+    policy_key = norms[0].in_keys[0]
+    seen = first[policy_key].reshape(-1, norms[0].loc.shape[-1])
+    assert torch.allclose(norms[0].loc, seen.mean(0), atol=1e-6)
+    assert norms[0].count.item() == seen.shape[0] == (48 if network == "mlp" else 48 * first[policy_key].shape[-2])
+    assert norms[1].count.item() > 0  # the value's
+    second = next(batches)
+    estimate_advantages(parts, second)
+    with torch.no_grad():
+        out = parts.loss(second.reshape(-1))
+    assert out["max_ratio"].item() == pytest.approx(1.0, abs=1e-5)
+    params = {"actor": TensorDict.from_module(parts.actor).data.clone()}
+    evaluation = policy_factory(algo)(params)(env)
+    state = env.reset()
+    with torch.no_grad():
+        normalized = f"{policy_key}_normalized"
+        assert torch.allclose(evaluation(state.clone())[normalized], parts.policy(state.clone())[normalized])
+
+
 def test_hppo_steps_any_hybrid_gym_env():
     """On a gymnasium env with a Tuple(Discrete, Tuple(Box...)) action: collect, one gradient
     step changes the actor, and the chosen blocks' parameters stay inside their Boxes."""
@@ -102,6 +156,7 @@ def metrics_values(run_dir):
 
 RESUMED_RUNS = {
     "hppo": ["algo=hppo", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
+    "hppo_obs_norm": ["algo=hppo", "algo.obs_norm=true", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "hppo_candidates": ["algo=hppo_candidates", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "generalist": ["algo=generalist", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "ipdqn": ["algo=ipdqn"],
@@ -136,6 +191,11 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypa
     best = max(rows, key=lambda row: float(row["val_return"]))
     assert summary["selected_generation"] == int(best["generation"])
     assert summary["return"] == pytest.approx(float(best["eval_return"]))  # the selected policy, re-evaluated
+    if "algo.obs_norm=true" in overrides:  # the norms saw every state of the 4 generations
+        loss = checkpoint.load(tmp_path / "run")["agent"]["loss"]
+        counts = {key: value.item() for key, value in loss.items() if key.endswith(".count")}
+        frames = 4 * 8 * config(*overrides).env.n_slots
+        assert len(counts) == 2 and set(counts.values()) == {frames}, counts
 
 
 @pytest.mark.e2e  # trains hybrid PPO to its target (about 12 s)

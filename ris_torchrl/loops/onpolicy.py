@@ -31,6 +31,7 @@ from ..modules.ppo import (
     PriorLogits,
     collection_policy,
     input_norms,
+    normalized_input,
     make_candidate_actor,
     make_hybrid_actor,
     make_value,
@@ -118,18 +119,22 @@ def _attention_modules(algo: DictConfig, env: EnvBase):
     """Actor, value, tokens and hybrid layout (None over candidates) of the attention networks."""
     if not isinstance(env, RISUAVEnv):
         raise ValueError("algo.network=attention needs a RISUAVEnv (its per-device tokens): allowed mlp for other envs")
-    if algo.obs_norm:
-        raise ValueError("algo.obs_norm=true normalises the flat input of algo.network=mlp: allowed false with attention")
     sizes = dict(dim=algo.embed_dim, heads=algo.heads, layers=algo.attention_layers)
     layout = None
     if algo.action == "candidates":
         inputs = Tokens(env, GreedyCandidates(env))
-        actor = make_candidate_actor(PointerLogits(inputs.features, prior=algo.greedy_prior, **sizes), "tokens")
+        norm_size = inputs.features if algo.obs_norm else None
+        logits = PointerLogits(inputs.features, prior=algo.greedy_prior, **sizes)
+        actor = make_candidate_actor(logits, "tokens", norm_size)
     else:
         layout = HybridActionLayout.from_spec(env.action_spec, env.param_sizes)
         inputs = Tokens(env)
-        actor = make_hybrid_actor(DeviceHybridNet(inputs.features, init_std=algo.init_std, **sizes), "tokens", layout)
-    value = ValueOperator(PooledValue(DEVICE_FEATURES, algo.value_dim, algo.value_layers), in_keys=["value_tokens"])
+        norm_size = inputs.features if algo.obs_norm else None
+        net = DeviceHybridNet(inputs.features, init_std=algo.init_std, **sizes)
+        actor = make_hybrid_actor(net, "tokens", layout, norm_size)
+    pooled = PooledValue(DEVICE_FEATURES, algo.value_dim, algo.value_layers)
+    value_size = DEVICE_FEATURES if algo.obs_norm else None
+    value = normalized_input(lambda key: ValueOperator(pooled, in_keys=[key]), "value_tokens", value_size)
     return actor, value, inputs, layout
 
 
@@ -160,12 +165,13 @@ def estimate_advantages(parts: HPPOParts, batch: TensorDict) -> None:
 
 
 def update_input_norms(parts: HPPOParts, batch: TensorDict) -> None:
-    """``algo.obs_norm``: add a generation's policy and value inputs to their norms' running
-    statistics, after the update (so the stored log-probs stay those of the policy being trained)."""
+    """``algo.obs_norm``: add a generation's policy and value inputs (flat inputs or tokens, one
+    statistic per feature) to their norms' running statistics, after the update (so the stored
+    log-probs stay those of the policy being trained)."""
     norms = input_norms(parts.actor) + input_norms(parts.value)
     if not norms:
         return
-    states = batch.select(*parts.value.in_keys, "policy_input", strict=False)
+    states = batch.select(*parts.value.in_keys, *parts.actor.in_keys, strict=False)
     with torch.no_grad():
         parts.value(states)  # writes the value's input
     for norm in norms:

@@ -96,7 +96,8 @@ class RunningInputNorm(ObservationNorm):
 
     @torch.no_grad()
     def update(self, inputs: torch.Tensor) -> None:
-        """Add ``inputs`` (..., size) to the running sums, then set loc and scale from them."""
+        """Add ``inputs`` (..., size) to the running sums (one per feature, over every leading
+        dimension: samples, and tokens of a sample), then set loc and scale from them."""
         flat = inputs.reshape(-1, inputs.shape[-1]).double()
         self.count += flat.shape[0]
         self.total += flat.sum(0)

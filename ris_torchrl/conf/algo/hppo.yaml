@@ -15,7 +15,7 @@ algo:
   train_phase: optimal      # phase controller in training (null: env.phase); evaluation uses env.phase
   network: mlp              # mlp: tanh MLPs over the flat observation (one layout, one device count); attention: per-device tokens (any layout, any device count)
   hidden_sizes: [128, 128]  # mlp
-  obs_norm: false           # mlp: inputs standardised by their running mean and std (TorchRL's ObservationNorm), updated after each generation
+  obs_norm: false           # inputs (flat, or per token feature) standardised by their running mean and std (TorchRL's ObservationNorm), updated after each generation
   embed_dim: 16             # attention: token width
   heads: 2                  # attention: heads per layer (divides embed_dim)
   attention_layers: 1       # attention: self-attention blocks
