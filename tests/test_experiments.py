@@ -132,7 +132,8 @@ def test_greedy_parts_switches_each_part_of_greedy_alone_and_together():
 
 
 def test_hybrid_ppo_runs_at_its_own_budget_unless_told_otherwise():
-    assert (compose("algo=hppo")["trainer"]["generations"], compose("algo=hppo")["trainer"]["envs"]) == (80, 512)
+    assert (compose("algo=hppo")["trainer"]["generations"], compose("algo=hppo")["trainer"]["envs"]) == (50, 512)
+    assert compose("algo=hppo_candidates")["trainer"]["generations"] == 80
     assert compose("algo=hppo_candidates", "trainer=smoke")["trainer"]["generations"] == 3
     assert compose("+experiment=beat_greedy", "algo=hppo_candidates")["trainer"]["generations"] == 80
     assert compose("algo=ipdqn")["trainer"]["generations"] == 150

@@ -49,7 +49,7 @@ def test_the_stored_log_prob_counts_the_chosen_block_only():
     built here from the actor's loc and scale (blocks of sizes 1, 2, 1 with mixed bounds)."""
     torch.manual_seed(0)
     env = HybridBandit(num_envs=32)
-    parts = build_hppo(hppo_algo("algo.hidden_sizes=[16,16]"), env)
+    parts = build_hppo(hppo_algo("algo.network=mlp", "algo.hidden_sizes=[16,16]"), env)
     batch = parts.policy(env.reset())
     layout = HybridActionLayout.from_spec(env.action_spec, env.param_sizes)
     starts = torch.tensor([0, 1, 3, 4])
@@ -134,7 +134,7 @@ def test_hppo_steps_any_hybrid_gym_env():
     step changes the actor, and the chosen blocks' parameters stay inside their Boxes."""
     torch.manual_seed(0)
     env = HybridGymEnv(ToyHybridGym("tuple"))
-    parts = build_hppo(hppo_algo("algo.hidden_sizes=[16,16]"), env)
+    parts = build_hppo(hppo_algo("algo.network=mlp", "algo.hidden_sizes=[16,16]"), env)
     batch = collect(env, parts.policy, 20)
     low, high = env.action_spec["action", "params"].space.low, env.action_spec["action", "params"].space.high
     assert ((batch["action", "params"] >= low) & (batch["action", "params"] <= high)).all()

@@ -12,7 +12,7 @@ algo:
   name: generalist
   label: PPO generalist (attention, random layouts)
   network: attention
-  epochs: 4                 # half of hppo's: the per-token networks cost about 3x the MLP's per sample
+  epochs: 4                 # half of hppo_candidates': the per-token networks cost about 3x the MLP's per sample
   value_dim: 64             # the value's width (16: it stayed at Greedy's level on the random layouts, docs/agents.md)
 env:
   resample_layout: true

@@ -5,7 +5,7 @@
 # `trainer.envs` whole episodes per generation (docs/agents.md, "Hybrid PPO").
 defaults:
   - /schema/ppo@algo            # the settings' types and ranges (HybridPPOSettings)
-  - override /trainer: ppo   # its own budget (trainer=smoke on the command line still wins)
+  - override /trainer: hppo  # its own budget (trainer=smoke on the command line still wins)
 algo:
   name: hppo
   method: ris_torchrl.loops.HybridPPOMethod
@@ -13,18 +13,18 @@ algo:
   action: hybrid            # hybrid: the env's (device, move, charge); candidates: one of Greedy's candidate actions
   greedy_prior: 0.0         # candidates: fixed logit bias on Greedy's own action (0: none)
   train_phase: optimal      # phase controller in training (null: env.phase); evaluation uses env.phase
-  network: mlp              # mlp: tanh MLPs over the flat observation (one layout, one device count); attention: per-device tokens (any layout, any device count)
+  network: attention        # attention: per-device tokens (any layout, any device count; a RISUAVEnv); mlp: tanh MLPs over the flat observation (one layout, one device count; any hybrid env)
   hidden_sizes: [128, 128]  # mlp
-  obs_norm: false           # inputs (flat, or per token feature) standardised by their running mean and std (TorchRL's ObservationNorm), updated after each generation
+  obs_norm: true            # inputs (flat, or per token feature) standardised by their running mean and std (TorchRL's ObservationNorm), updated after each generation
   embed_dim: 16             # attention: token width
   heads: 2                  # attention: heads per layer (divides embed_dim)
   attention_layers: 1       # attention: self-attention blocks
-  value_dim: 16             # attention: width of the value's per-token and output layers (Deep Sets over the policy's tokens, no attention)
+  value_dim: 64             # attention: width of the value's per-token and output layers (Deep Sets over the policy's tokens, no attention)
   value_layers: 2           # attention: the value's per-token layers
   init_std: 0.5             # initial std of the Gaussian before the tanh squashing
   lr: 6.0e-4
   anneal_lr: true           # linearly to zero over trainer.generations
-  epochs: 8                 # passes over each generation's data
+  epochs: 4                 # passes over each generation's data (the per-token networks cost about 3x the MLP's per sample)
   minibatch_size: 4096
   clip_epsilon: 0.2
   entropy_coeff: 0.01       # the device's (or candidate's) categorical

@@ -5,9 +5,13 @@
 # whole-slot charge (ris_torchrl.policies.GreedyCandidates), with a logit prior on Greedy's action.
 defaults:
   - hppo
+  - override /trainer: ppo   # 80 generations: the MLP is cheaper
   - _self_
 algo:
   name: hppo_candidates
   label: "PPO over Greedy's candidates"
   action: candidates
   greedy_prior: 2.0
+  network: mlp              # the MLP over the flat observation and the candidates' features (one layout)
+  obs_norm: false           # true: a gain on seed 0 (docs/agents.md), not yet the default
+  epochs: 8
