@@ -87,12 +87,19 @@ def check(name: str, value: Any, rule: Rule) -> None:
         raise ValueError(f"{name}={value!r} is invalid: allowed {words}")
 
 
-def setting(rule: Rule, default: Any = MISSING) -> Any:
+def setting(rule: Rule, default: Any = MISSING, absent: Any = MISSING) -> Any:
     """A dataclass field with its allowed range ``rule`` (the value itself comes from the YAML:
-    ``MISSING`` by default)."""
+    ``MISSING`` by default); ``absent``: for a setting added later, the value that runs written
+    before it existed behaved as (`absent_settings`)."""
+    metadata = {"rule": rule} if absent is MISSING else {"rule": rule, "absent": absent}
     if isinstance(default, (list, dict)):
-        return dataclasses.field(default_factory=lambda: default, metadata={"rule": rule})
-    return dataclasses.field(default=default, metadata={"rule": rule})
+        return dataclasses.field(default_factory=lambda: default, metadata=metadata)
+    return dataclasses.field(default=default, metadata=metadata)
+
+
+def absent_settings(settings: type) -> dict[str, Any]:
+    """Field name -> the value a run written before the field existed behaved as."""
+    return {f.name: f.metadata["absent"] for f in dataclasses.fields(settings) if "absent" in f.metadata}
 
 
 def rules_of(settings: type) -> dict[str, Rule]:

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 from .method import method_class
-from .rules import BOOLEAN, SEED, Rule, check, integer, names, nullable, number, rules_of, setting
+from .rules import BOOLEAN, SEED, Rule, absent_settings, check, integer, names, nullable, number, rules_of, setting
 from .scenarios import SCENARIO_NAMES
 
 REFERENCE_METHODS = ("greedy", "random", "fixed")  # heuristics quick enough to evaluate at every run's end
@@ -79,3 +79,15 @@ def check_settings(cfg: DictConfig) -> None:
         check_all("algo.", cls.settings)
     if hasattr(cls, "check_config"):
         cls.check_config(cfg)
+
+
+def with_settings_added_since(cfg: DictConfig) -> DictConfig:
+    """A trained run's config with the method's settings added after it was written set to what
+    the run behaved as (``setting(absent=...)``), so older runs stay evaluable."""
+    cls = method_class(cfg.algo)
+    added = absent_settings(cls.settings) if hasattr(cls, "settings") else {}
+    with open_dict(cfg.algo):
+        for key, value in added.items():
+            if key not in cfg.algo:
+                cfg.algo[key] = value
+    return cfg

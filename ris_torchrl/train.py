@@ -31,7 +31,7 @@ from .harness import TrainingDiverged, TrainingRun
 from .method import learns, method_class
 from .run_files import REPORTED, SUMMARY_NAME, finish, read_levels, reference_levels
 from .scenarios import with_overrides
-from .settings import check_settings
+from .settings import check_settings, with_settings_added_since
 
 conf.register_configs()
 
@@ -208,7 +208,7 @@ def eval_main(argv: list[str] | None = None) -> None:
     try:
         state = checkpoint.load(args.path)
         run_dir = checkpoint.find_checkpoint(args.path).parent
-        trained = checkpoint.load_config(run_dir)
+        trained = with_settings_added_since(checkpoint.load_config(run_dir))
         cfg = with_overrides(trained, args.overrides)
         if args.episodes is not None:
             cfg.trainer.eval_episodes = args.episodes

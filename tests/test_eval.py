@@ -94,3 +94,17 @@ def test_a_checkpoint_that_does_not_fit_the_network_is_one_line_and_exit_2(train
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: the checkpoint's parameters do not fit this network: ") and "\n" not in err
     assert "in the checkpoint and" in err
+
+
+def test_a_run_written_before_a_setting_existed_evaluates_as_it_behaved(trained, tmp_path, capsys):
+    """A run of PPO over the candidates whose config predates ``algo.obs_norm`` (the line removed)
+    is evaluated as the run behaved (without input normalisation): the same result as with it."""
+    evaluate(trained / "hppo_candidates", "env.layout_seed=3")
+    with_setting = json.loads(capsys.readouterr().out.split("\n}")[0] + "}")
+    run = tmp_path / "older"
+    shutil.copytree(trained / "hppo_candidates", run)
+    config = (run / "config.yaml").read_text()
+    assert "  obs_norm: false\n" in config
+    (run / "config.yaml").write_text(config.replace("  obs_norm: false\n", ""))
+    evaluate(run, "env.layout_seed=3")
+    assert json.loads(capsys.readouterr().out.split("\n}")[0] + "}") == with_setting

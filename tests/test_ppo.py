@@ -106,8 +106,9 @@ def test_normalised_inputs_move_between_generations_only(action, network):
     parts = build_hppo(algo, env)
     norms = input_norms(parts.actor) + input_norms(parts.value)
     assert len(norms) == 2
-    collector = Collector(env, parts.policy, frames_per_batch=48, total_frames=-1, auto_register_policy_transforms=False)
-    batches = iter(collector)
+    batches = iter(
+        Collector(env, parts.policy, frames_per_batch=48, total_frames=-1, auto_register_policy_transforms=False)
+    )
     first = next(batches)
     estimate_advantages(parts, first)
     update_input_norms(parts, first)
@@ -198,9 +199,9 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypa
         assert len(counts) == 2 and set(counts.values()) == {frames}, counts
 
 
-@pytest.mark.e2e  # trains hybrid PPO to its target (about 12 s)
+@pytest.mark.e2e  # trains hybrid PPO to its target (about 30 s beside two runs)
 def test_hppo_learns_a_reduced_scenario_far_beyond_random(tmp_path):
-    """Three devices in 200 m x 200 m, 24 slots: 25 generations of 64 episodes (about 20 s) take
+    """Three devices in 200 m x 200 m, 24 slots: 25 generations of 64 episodes take
     hybrid PPO's evaluation return more than half of the way from Random's to Greedy's."""
     area = ["env.x_max=200", "env.y_max=200", "env.ris_positions=[[100,100,20]]"]
     scenario = ["env.n_devices=3", "env.n_slots=24", *area, "trainer.eval_episodes=16"]

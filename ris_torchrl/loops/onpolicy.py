@@ -31,10 +31,10 @@ from ..modules.ppo import (
     PriorLogits,
     collection_policy,
     input_norms,
-    normalized_input,
     make_candidate_actor,
     make_hybrid_actor,
     make_value,
+    normalized_input,
 )
 from ..objectives import HybridPPOLoss, learning_reward
 from ..policies import GreedyCandidates
@@ -134,7 +134,7 @@ def _attention_modules(algo: DictConfig, env: EnvBase):
         actor = make_hybrid_actor(net, "tokens", layout, norm_size)
     pooled = PooledValue(DEVICE_FEATURES, algo.value_dim, algo.value_layers)
     value_size = DEVICE_FEATURES if algo.obs_norm else None
-    value = normalized_input(lambda key: ValueOperator(pooled, in_keys=[key]), "value_tokens", value_size)
+    value = normalized_input(pooled, "value_tokens", ["state_value"], value_size, ValueOperator)
     return actor, value, inputs, layout
 
 
@@ -205,7 +205,7 @@ class HybridPPOSettings(MethodSettings):
     train_phase: str | None = setting(nullable(one_of(*PHASE_CONTROLLERS)))
     network: str = setting(one_of("mlp", "attention"))
     hidden_sizes: list[int] = setting(HIDDEN_SIZES)
-    obs_norm: bool = setting(BOOLEAN)
+    obs_norm: bool = setting(BOOLEAN, absent=False)
     embed_dim: int = setting(integer(1, 4096))
     heads: int = setting(integer(1, 64))
     attention_layers: int = setting(integer(1, 16))

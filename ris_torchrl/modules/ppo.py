@@ -108,13 +108,13 @@ class RunningInputNorm(ObservationNorm):
         self.scale.copy_(std.clamp_min(MIN_INPUT_SCALE))
 
 
-def normalized_input(wrap, in_key: str, size: int | None):
-    """``wrap(key)`` (a ``TensorDictModule`` reading ``key``) on ``in_key``, or, given the input's
+def normalized_input(module: nn.Module, in_key: str, out_keys, size: int | None, wrapper=TensorDictModule):
+    """``wrapper(module)`` (a ``TensorDictModule`` class) on ``in_key``, or, given the input's
     ``size``, on its `RunningInputNorm`."""
     if size is None:
-        return wrap(in_key)
+        return wrapper(module, in_keys=[in_key], out_keys=out_keys)
     norm = RunningInputNorm(in_key, size)
-    return TensorDictSequential(norm, wrap(norm.out_keys[0]))
+    return TensorDictSequential(norm, wrapper(module, in_keys=norm.out_keys, out_keys=out_keys))
 
 
 def input_norms(module: nn.Module) -> list[RunningInputNorm]:
@@ -159,7 +159,9 @@ class MaskedLogProb(TensorDictModuleBase):
         return tensordict
 
 
-def make_hybrid_actor(net: nn.Module, in_key, layout: HybridActionLayout, norm_size: int | None = None) -> ProbabilisticActor:
+def make_hybrid_actor(
+    net: nn.Module, in_key, layout: HybridActionLayout, norm_size: int | None = None
+) -> ProbabilisticActor:
     """The hybrid policy of ``net`` (``in_key`` -> logits (..., K), loc and scale (..., P):
     `HybridPolicyNet` or `ris_torchrl.modules.attention.DeviceHybridNet`), behind a
     `RunningInputNorm` of ``norm_size`` inputs if given: writes ``("action", "discrete")``,
@@ -167,7 +169,7 @@ def make_hybrid_actor(net: nn.Module, in_key, layout: HybridActionLayout, norm_s
     collecting."""
     use_component_log_probs()
     out_keys = [("dist", "discrete", "logits"), ("dist", "params", "loc"), ("dist", "params", "scale")]
-    module = normalized_input(lambda key: TensorDictModule(net, in_keys=[key], out_keys=out_keys), in_key, norm_size)
+    module = normalized_input(net, in_key, out_keys, norm_size)
     return ProbabilisticActor(
         module,
         in_keys={"params": "dist"},  # CompositeDistribution(params=...)
@@ -205,7 +207,7 @@ def make_candidate_actor(logits: nn.Module, in_key, norm_size: int | None = None
     (..., K): `PriorLogits` or `ris_torchrl.modules.attention.PointerLogits`), behind a
     `RunningInputNorm` of ``norm_size`` inputs if given: writes ``("action", "candidate")`` and
     its log-prob."""
-    module = normalized_input(lambda key: TensorDictModule(logits, in_keys=[key], out_keys=["logits"]), in_key, norm_size)
+    module = normalized_input(logits, in_key, ["logits"], norm_size)
     return ProbabilisticActor(
         module,
         in_keys=["logits"],
@@ -264,7 +266,7 @@ def make_value(
     inputs = FlatInput(n_slots, out_key="value_input")
     size = inputs.in_features(observation_size)
     net = MLP(in_features=size, out_features=1, num_cells=list(hidden_sizes), activation_class=nn.Tanh)
-    value = normalized_input(lambda key: ValueOperator(net, in_keys=[key]), "value_input", size if normalize else None)
+    value = normalized_input(net, "value_input", ["state_value"], size if normalize else None, ValueOperator)
     return TensorDictSequential(inputs, value)
 
 
