@@ -157,7 +157,7 @@ def metrics_values(run_dir):
 
 RESUMED_RUNS = {
     "hppo": ["algo=hppo", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
-    "hppo_obs_norm": ["algo=hppo", "algo.obs_norm=true", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
+    "hppo_mlp": ["algo=hppo", "algo.network=mlp", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "hppo_candidates": ["algo=hppo_candidates", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "generalist": ["algo=generalist", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "ipdqn": ["algo=ipdqn"],
@@ -192,11 +192,12 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypa
     best = max(rows, key=lambda row: float(row["val_return"]))
     assert summary["selected_generation"] == int(best["generation"])
     assert summary["return"] == pytest.approx(float(best["eval_return"]))  # the selected policy, re-evaluated
-    if "algo.obs_norm=true" in overrides:  # the norms saw every state of the 4 generations
+    cfg = config(*overrides)
+    if cfg.algo.obs_norm:  # the norms saw every state (every device token) of the 4 generations
         loss = checkpoint.load(tmp_path / "run")["agent"]["loss"]
         counts = {key: value.item() for key, value in loss.items() if key.endswith(".count")}
-        frames = 4 * 8 * config(*overrides).env.n_slots
-        assert len(counts) == 2 and set(counts.values()) == {frames}, counts
+        per_state = cfg.env.n_devices if cfg.algo.network == "attention" else 1
+        assert len(counts) == 2 and set(counts.values()) == {4 * 8 * cfg.env.n_slots * per_state}, counts
 
 
 @pytest.mark.e2e  # trains hybrid PPO to its target (about 30 s beside two runs)
