@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 import torch
 from hydra import compose, initialize_config_module
+from omegaconf import OmegaConf
 from tensordict import TensorDict
 from torchrl.collectors import Collector
 from torchrl.modules import TanhNormal
@@ -193,7 +194,7 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypa
     assert summary["selected_generation"] == int(best["generation"])
     assert summary["return"] == pytest.approx(float(best["eval_return"]))  # the selected policy, re-evaluated
     cfg = config(*overrides)
-    if cfg.algo.obs_norm:  # the norms saw every state (every device token) of the 4 generations
+    if OmegaConf.select(cfg, "algo.obs_norm", default=False):  # the norms saw every state (device token)
         loss = checkpoint.load(tmp_path / "run")["agent"]["loss"]
         counts = {key: value.item() for key, value in loss.items() if key.endswith(".count")}
         per_state = cfg.env.n_devices if cfg.algo.network == "attention" else 1
