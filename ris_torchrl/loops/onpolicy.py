@@ -121,15 +121,13 @@ def _attention_modules(algo: DictConfig, env: EnvBase):
         raise ValueError("algo.network=attention needs a RISUAVEnv (its per-device tokens): allowed mlp for other envs")
     sizes = dict(dim=algo.embed_dim, heads=algo.heads, layers=algo.attention_layers)
     layout = None
+    inputs = Tokens(env, GreedyCandidates(env) if algo.action == "candidates" else None)
+    norm_size = inputs.features if algo.obs_norm else None
     if algo.action == "candidates":
-        inputs = Tokens(env, GreedyCandidates(env))
-        norm_size = inputs.features if algo.obs_norm else None
         logits = PointerLogits(inputs.features, prior=algo.greedy_prior, **sizes)
         actor = make_candidate_actor(logits, "tokens", norm_size)
     else:
         layout = HybridActionLayout.from_spec(env.action_spec, env.param_sizes)
-        inputs = Tokens(env)
-        norm_size = inputs.features if algo.obs_norm else None
         net = DeviceHybridNet(inputs.features, init_std=algo.init_std, **sizes)
         actor = make_hybrid_actor(net, "tokens", layout, norm_size)
     pooled = PooledValue(DEVICE_FEATURES, algo.value_dim, algo.value_layers)
@@ -169,13 +167,12 @@ def update_input_norms(parts: HPPOParts, batch: TensorDict) -> None:
     statistic per feature) to their norms' running statistics, after the update (so the stored
     log-probs stay those of the policy being trained)."""
     norms = input_norms(parts.actor) + input_norms(parts.value)
-    if not norms:
-        return
     states = batch.select(*parts.value.in_keys, *parts.actor.in_keys, strict=False)
-    with torch.no_grad():
-        parts.value(states)  # writes the value's input
     for norm in norms:
-        norm.update(states[norm.in_keys[0]])
+        key = norm.in_keys[0]
+        if key not in states.keys():  # the MLP value's flat input, built inside the value
+            parts.value.select_subsequence(out_keys=[key])(states)
+        norm.update(states[key])
 
 
 def ppo_update(loss: ClipPPOLoss, optimizer, data, algo: DictConfig, generator: torch.Generator) -> dict:
