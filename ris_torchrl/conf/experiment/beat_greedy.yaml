@@ -2,8 +2,8 @@
 # beat_greedy (beyond the paper): the README's table. The methods against Greedy on the default
 # scenario: hybrid PPO over Greedy's candidate actions, hybrid PPO on the env's own action, the
 # rollout planner (simulates at decision time), the paper's AO-IPDQN, DQN over the scheduled
-# device, Greedy and Random; each learner at its own budget (PPO: trainer/ppo.yaml, within 15
-# minutes a run).
+# device, Greedy and Random; each learner at its own budget (hppo_candidates: trainer/ppo.yaml, 8-12
+# minutes a run; hppo: trainer/hppo.yaml, 14-16).
 #   ris-train -m +experiment=beat_greedy   then   ris-report multirun/beat_greedy/<time>
 defaults:
   - /launcher: local
