@@ -78,4 +78,5 @@ def save_trajectory(rollout: TensorDictBase, env: RISUAVEnv, file: str | Path, t
         for slot, ((x, y), device, up) in enumerate(zip(path.tolist(), scheduled.tolist(), done.tolist())):
             where = positions[device].tolist() if device >= 0 else ["", ""]
             writer.writerow([slot, x, y, device, *where, up])
-    return plot_trajectory(path, env.device_positions[0], env.config, file, title=title, uploads=uploads)
+    ris = env.ris_positions.reshape(-1, *env.ris_positions.shape[-2:])[0]
+    return plot_trajectory(path, env.device_positions[0], env.config, file, title=title, uploads=uploads, ris=ris)

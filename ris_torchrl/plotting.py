@@ -17,9 +17,12 @@ def plot_trajectory(
     file: str | Path,
     title: str = "UAV trajectory",
     uploads: torch.Tensor | None = None,
+    ris: torch.Tensor | None = None,
 ) -> Path:
-    """Save the UAV path (T + 1, 2) over the devices (N, 2) and RIS positions; marks uploads (T,)."""
-    return plot_trajectories({"UAV": path}, devices, config, file, title, None if uploads is None else {"UAV": uploads})
+    """Save the UAV path (T + 1, 2) over the devices (N, 2) and the RISs (``ris`` (R, 3), default
+    the config's); marks uploads (T,)."""
+    marks = None if uploads is None else {"UAV": uploads}
+    return plot_trajectories({"UAV": path}, devices, config, file, title, marks, ris=ris)
 
 
 def plot_trajectories(
@@ -30,9 +33,11 @@ def plot_trajectories(
     title: str = "UAV trajectories",
     uploads: dict[str, torch.Tensor] | None = None,
     pdf: bool = False,
+    ris: torch.Tensor | None = None,
 ) -> Path:
-    """Save named UAV paths (T + 1, 2) in m over the devices (N, 2) and RIS positions, each path's
-    uploads (T,) marked where given; ``pdf`` also writes the figure as PDF."""
+    """Save named UAV paths (T + 1, 2) in m over the devices (N, 2) and the RISs (``ris`` (R, 3),
+    default the config's), each path's uploads (T,) marked where given; ``pdf`` also writes the
+    figure as PDF."""
     fig, ax = plt.subplots(figsize=(5, 5))
     devices = devices.cpu()
     for (name, path), color in zip(paths.items(), plt.rcParams["axes.prop_cycle"].by_key()["color"]):
@@ -45,7 +50,7 @@ def plot_trajectories(
     ax.scatter(devices[:, 0], devices[:, 1], marker="^", color="tab:red", s=60, label="IoTD", zorder=3)
     for n, (x, y) in enumerate(devices.tolist()):
         ax.annotate(str(n), (x, y), textcoords="offset points", xytext=(4, 4), fontsize=8)
-    ris = torch.tensor(config.ris_positions)
+    ris = torch.tensor(config.ris_positions) if ris is None else ris.cpu()
     ax.scatter(ris[:, 0], ris[:, 1], marker="s", color="black", s=70, label="RIS", zorder=3)
     ax.set(xlim=(0, config.x_max), ylim=(0, config.y_max), xlabel="x (m)", ylabel="y (m)", title=title, aspect="equal")
     ax.legend(loc="best", fontsize=8, framealpha=0.8)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 from omegaconf import DictConfig, OmegaConf, open_dict
 
+from .envs.config import SystemConfig
 from .method import method_class
 from .rules import BOOLEAN, SEED, Rule, absent_settings, check, integer, names, nullable, number, rules_of, setting
 from .scenarios import SCENARIO_NAMES
@@ -82,12 +83,18 @@ def check_settings(cfg: DictConfig) -> None:
 
 
 def with_settings_added_since(cfg: DictConfig) -> DictConfig:
-    """A trained run's config with the method's settings added after it was written set to what
-    the run behaved as (``setting(absent=...)``), so older runs stay evaluable."""
+    """A run's config with the settings added after it was written set to what the run behaved
+    as, so that older runs stay evaluable, resumable and continuable in their sweep: the
+    method's ``setting(absent=...)`` values, and every `SystemConfig` field at its default (a
+    model switch is added with its default as the behaviour before it existed)."""
     cls = method_class(cfg.algo)
     added = absent_settings(cls.settings) if hasattr(cls, "settings") else {}
     with open_dict(cfg.algo):
         for key, value in added.items():
             if key not in cfg.algo:
                 cfg.algo[key] = value
+    with open_dict(cfg.env):
+        for key, value in OmegaConf.to_container(OmegaConf.structured(SystemConfig)).items():
+            if key not in cfg.env:
+                cfg.env[key] = value
     return cfg

@@ -54,7 +54,7 @@ def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
     if not cfg.resume:
         return cfg, Path(HydraConfig.get().runtime.output_dir)
     run_dir = checkpoint.find_checkpoint(cfg.resume).parent
-    original = checkpoint.load_config(run_dir)
+    original = with_settings_added_since(checkpoint.load_config(run_dir))
     hydra_config = HydraConfig.get()
     groups = set(hydra_config.runtime.choices)
 
@@ -110,7 +110,7 @@ def continue_or_refuse(cfg: DictConfig, run_dir: Path, in_sweep: bool) -> tuple[
         return cfg, None
     hint = f"resume={run_dir} continues it, or choose another hydra.run.dir"
     if in_sweep:
-        differences = config_differences(cfg, checkpoint.load_config(run_dir))
+        differences = config_differences(cfg, with_settings_added_since(checkpoint.load_config(run_dir)))
         if not differences:
             if (run_dir / SUMMARY_NAME).exists():
                 return cfg, json.loads((run_dir / SUMMARY_NAME).read_text())

@@ -236,6 +236,68 @@ def test_resampled_layouts_differ_between_envs_and_episodes():
     assert not torch.equal(first, env.device_positions)
 
 
+def test_resampled_ris_positions_differ_between_envs_and_episodes_at_their_heights():
+    config = SystemConfig(resample_ris=True, ris_positions=[[200.0, 200.0, 20.0], [50.0, 350.0, 12.0]])
+    env = RISUAVEnv(config, batch_size=(64,), seed=0)
+    state = env.reset()
+    first = state["ris_positions"]
+    assert first.shape == (64, 2, 3) and torch.equal(first, env.ris_positions)
+    assert not torch.equal(first[0], first[1])
+    assert torch.equal(first[..., 2], torch.tensor([20.0, 12.0]).expand(64, 2))  # the heights kept
+    assert (first[..., :2] >= 0).all() and (first[..., :2] <= 400).all() and first[..., :2].std() > 80
+    assert torch.equal(env.rand_step(state)["next", "ris_positions"], first)  # fixed within an episode
+    assert not torch.equal(env.reset()["ris_positions"], first)
+
+
+SURFACES = [[120.0, 260.0, 15.0], [250.0, 330.0, 25.0]]  # layout 0: devices 0, 3, 8 nearest the second
+
+
+def resampled_and_fixed(phase: str):
+    """An env drawing its RISs, with both RISs placed at ``SURFACES`` in every env, and the env
+    whose config has them there; the same generator state."""
+    fixed = RISUAVEnv(SystemConfig(ris_positions=SURFACES, phase=phase), batch_size=(6,), seed=1)
+    resampled = RISUAVEnv(fixed.config.replace(resample_ris=True), batch_size=(6,), seed=1)
+    state = resampled.reset()
+    resampled.set_layout(resampled.device_positions, torch.tensor(SURFACES))
+    state["ris_positions"] = resampled.ris_positions.clone()
+    fixed.reset()
+    resampled.generator.set_state(fixed.generator.get_state())
+    return resampled, fixed, state
+
+
+@pytest.mark.parametrize("phase", ["ao", "optimal"])
+def test_gains_over_drawn_ris_positions_equal_those_of_the_env_configured_with_them(phase):
+    """The batched path of resample_ris (per-env RIS links, serving RIS and UAV-RIS channel)
+    against the shared path of a config with the same two RISs: every device's gain, with
+    devices served by either RIS scheduled."""
+    resampled, fixed, _ = resampled_and_fixed(phase)
+    position = torch.rand(6, 2, generator=torch.Generator().manual_seed(0)) * 400
+    scheduled = torch.tensor([0, 3, 8, 1, 2, 5])
+    gains = {}
+    for name, env in (("resampled", resampled), ("fixed", fixed)):
+        env.generator.manual_seed(7)
+        gains[name] = env._gains(position, scheduled)
+    torch.testing.assert_close(gains["resampled"], gains["fixed"], rtol=1e-5, atol=0.0)
+
+
+def test_greedy_and_the_device_tokens_see_the_drawn_ris_positions():
+    """Greedy's decisions and the attention policy's device tokens on RISs drawn by resample_ris
+    and placed at SURFACES equal those of the env configured with SURFACES."""
+    from ris_torchrl.modules.attention import device_features
+    from ris_torchrl.policies import GreedyPolicy
+
+    resampled, fixed, state = resampled_and_fixed("ao")
+    state["uav_position"] = torch.rand(6, 2, generator=torch.Generator().manual_seed(0)) * 400
+    decided = {}
+    for name, env in (("resampled", resampled), ("fixed", fixed)):
+        given = state.clone()
+        given["ris_positions"] = env.ris_positions.expand(6, 2, 3)
+        decided[name] = GreedyPolicy(env)(given)
+        decided[name]["tokens"] = device_features(env, given)
+    for key in (("action", "discrete"), ("action", "params"), "tokens"):
+        torch.testing.assert_close(decided["resampled"][key], decided["fixed"][key])
+
+
 def test_fixed_layout_is_shared_by_the_batch():
     env = RISUAVEnv(batch_size=(4,), seed=0)
     assert torch.equal(env.device_positions[0], env.device_positions[3])

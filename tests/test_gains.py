@@ -2,6 +2,7 @@
 channels of Eqs. (1), (2), (4) built here with the env's draws, the discrete phases by brute force."""
 
 import itertools
+import math
 
 import pytest
 import torch
@@ -17,16 +18,17 @@ def scheduled_gain(env: RISUAVEnv, position: torch.Tensor, scheduled: torch.Tens
     return env._gains(position, scheduled).gather(-1, scheduled[:, None]).squeeze(-1)
 
 
-def independent_best_gain(env: RISUAVEnv, position: torch.Tensor, scheduled: torch.Tensor, seed: int):
+def independent_best_gain(env: RISUAVEnv, position: torch.Tensor, scheduled: torch.Tensor, seed: int, ris=None):
     """max over every phase vector of |h_UD + sum_m h_RD[m] h_UR[m] phi_m|^2 for the scheduled
-    device, with the direct and scattered draws the env makes first (same generator, same order)."""
+    device, with the direct and scattered draws the env makes first (same generator, same order),
+    over the RIS ``ris`` (BATCH, 3) of each env (default: the config's first)."""
     cfg = env.config
     generator = torch.Generator().manual_seed(seed)
     direct_noise = channels.complex_normal((BATCH, cfg.n_devices), generator, "cpu")
     scattered = channels.complex_normal((BATCH, cfg.n_elements), generator, "cpu")
     uav = channels.with_height(position, cfg.h_u)
     device = channels.with_height(env.device_positions[torch.arange(BATCH), scheduled], 0.0)
-    ris = torch.tensor(cfg.ris_positions[0])
+    ris = torch.tensor(cfg.ris_positions[0]).expand(BATCH, 3) if ris is None else ris
     h_ud = channels.direct_channel(
         channels.distance(uav, device), direct_noise.gather(-1, scheduled[:, None])[:, 0], cfg
     )
@@ -87,3 +89,23 @@ def test_resampled_layouts_in_a_two_dimensional_batch():
     gains = env._gains(position.reshape(2, 3, 2), scheduled.reshape(2, 3))
     got = gains.gather(-1, scheduled.reshape(2, 3, 1)).reshape(BATCH)
     assert torch.allclose(got, best, rtol=1e-4, atol=0.0)
+
+
+def test_drawn_ris_positions_give_the_brute_force_gain_over_each_envs_serving_ris():
+    """``resample_ris``: every env draws its own two RISs; the scheduled device is served by the
+    nearer of its env's two (Remark 1, found here by a plain loop) and reaches the brute-force
+    gain over that RIS."""
+    surfaces = [[200.0, 200.0, 20.0], [100.0, 300.0, 10.0]]
+    config = SystemConfig(m_r=2, m_c=3, bits=1, phase="optimal", resample_ris=True, ris_positions=surfaces)
+    env = RISUAVEnv(config, batch_size=(BATCH,), seed=0)
+    env.reset()
+    _, position, scheduled = env_and_state("optimal")
+    nearest = []
+    for b in range(BATCH):
+        device = [*env.device_positions[b, scheduled[b]].tolist(), 0.0]
+        distances = [math.dist(device, ris) for ris in env.ris_positions[b].tolist()]
+        nearest.append(distances.index(min(distances)))
+    assert set(nearest) == {0, 1}  # both RISs serve somewhere
+    serving = env.ris_positions[torch.arange(BATCH), torch.tensor(nearest)]
+    best = independent_best_gain(env, position, scheduled, seed=11, ris=serving)
+    assert torch.allclose(scheduled_gain(env, position, scheduled, seed=11), best, rtol=1e-4, atol=0.0)

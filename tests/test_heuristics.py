@@ -38,8 +38,9 @@ def test_toward_device_rule_flies_to_each_device_and_charges_when_it_can_upload(
 
 
 def test_toward_device_rule_needs_a_fixed_layout():
-    with pytest.raises(ValueError, match="resample_layout"):
-        TowardDeviceRule(RISUAVEnv(SystemConfig(resample_layout=True), batch_size=(2,), seed=0))
+    for switch in ("resample_layout", "resample_ris"):
+        with pytest.raises(ValueError, match=f"{switch}=False"):
+            TowardDeviceRule(RISUAVEnv(SystemConfig(**{switch: True}), batch_size=(2,), seed=0))
 
 
 def greedy_rollout(**switches):

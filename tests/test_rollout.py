@@ -92,3 +92,17 @@ def test_rollout_refuses_bad_options():
         RolloutPolicy(env, horizon=0)
     with pytest.raises(ValueError, match="score='energy' is invalid: allowed one of reward, aoi"):
         RolloutPolicy(env, score="energy")
+
+
+@pytest.mark.parametrize("switch", ["resample_layout", "resample_ris"])
+def test_the_planners_simulator_follows_the_layout_drawn_at_each_reset(switch):
+    """With a layout drawn at every reset (devices or RISs), the planner simulates the env's
+    current one, not the one it first saw."""
+    env = RISUAVEnv(SystemConfig(n_slots=6, **{switch: True}), batch_size=(2,), seed=0)
+    planner = RolloutPolicy(env, horizon=2, samples=3, seed=1)
+    for _ in range(2):
+        planner(env.reset())
+        sim = planner.simulator(torch.Size((2, 3)))[0]
+        assert torch.equal(sim.device_positions, env.device_positions[:, None].expand(2, 3, -1, -1))
+        ris = env.ris_positions[:, None].expand(2, 3, -1, -1) if switch == "resample_ris" else env.ris_positions
+        assert torch.equal(sim.ris_positions, ris)

@@ -21,13 +21,17 @@ def distance(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
 
 
 def serving_ris_index(point: torch.Tensor, ris_positions: torch.Tensor) -> torch.Tensor:
-    """Index (...) of the RIS nearest ``point`` (..., 3): it serves the slot (Remark 1)."""
+    """Index (...) of the RIS nearest ``point`` (..., 3): it serves the slot (Remark 1).
+    ``ris_positions`` (..., R, 3) broadcasts against ``point``'s leading dimensions: (R, 3) for
+    every point, or e.g. (B, 1, R, 3) for points (B, N, 3) of B systems with their own RISs."""
     return distance(point[..., None, :], ris_positions).argmin(-1)
 
 
 def serving_ris(point: torch.Tensor, ris_positions: torch.Tensor) -> torch.Tensor:
-    """Position (..., 3) of the RIS nearest ``point`` (..., 3)."""
-    return ris_positions[serving_ris_index(point, ris_positions)]
+    """Position (..., 3) of the RIS nearest ``point`` (..., 3) (``ris_positions`` as in `serving_ris_index`)."""
+    index = serving_ris_index(point, ris_positions)
+    ris = ris_positions.expand(*index.shape, *ris_positions.shape[-2:])
+    return ris.gather(-2, index[..., None, None].expand(*index.shape, 1, 3)).squeeze(-2)
 
 
 def with_height(xy: torch.Tensor, height: float) -> torch.Tensor:
@@ -67,12 +71,13 @@ def mean_rate(
 ) -> torch.Tensor:
     """R_n (..., P, N), bit/s, of each device at ``device_positions`` (..., N, 2) to a UAV at each
     of the points ``position`` (..., P, 2) from the mean channel: path loss only, the serving RIS's
-    N_ris reflections added in phase with the direct link (no RIS when ``phase="off"``)."""
+    N_ris reflections added in phase with the direct link (no RIS when ``phase="off"``). The
+    RISs ``ris_positions`` (R, 3) serve every system, or (..., R, 3) each its own."""
     uav = with_height(position, config.h_u)[..., None, :]
     devices = with_height(device_positions, 0.0)[..., None, :, :]
     amplitude = path_gain(distance(uav, devices), config.k1, config).sqrt()
     if config.phase != "off":
-        ris = serving_ris(devices, ris_positions)
+        ris = serving_ris(devices, ris_positions[..., None, None, :, :])
         uav_ris = path_gain(distance(uav, ris), config.k2, config)
         reflected = uav_ris * path_gain(distance(devices, ris), config.k3, config)
         amplitude = amplitude + config.n_elements * reflected.sqrt()

@@ -69,6 +69,9 @@ class SystemConfig:
     """Element spacing d_r = d_c, in carrier wavelengths."""
     ris_positions: list[Any] = field(default_factory=lambda: [[200.0, 200.0, 20.0]])
     """q_I of each RIS (x, y, z), m. Several RISs: the one nearest the scheduled device serves (Remark 1)."""
+    resample_ris: bool = False
+    """Draw every RIS's (x, y) uniformly over the area at every reset, its height z kept (from the
+    environment's generator): a deployment whose surfaces are not where training saw them."""
     bits: int = 2
     """b, phase quantisation bits (2^b levels)."""
     phase: str = "ao"

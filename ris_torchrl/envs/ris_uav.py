@@ -38,8 +38,9 @@ class RISUAVEnv(EnvBase):
     the scheduled device's block is used; ``config.move_frame`` says how (a_x, a_y) become the
     move (`move_of`). Observation (Eq. 23): UAV position / area, AoI / T,
     energy / E_max, then (``observe_offsets``) each device's offset from the UAV / area. Raw
-    ``uav_position`` (m), ``aoi``, ``energy`` (J), ``device_positions`` (N, 2), m (the layout,
-    which changes at resets with ``resample_layout``) and the slot metrics
+    ``uav_position`` (m), ``aoi``, ``energy`` (J), ``device_positions`` (N, 2) and
+    ``ris_positions`` (R, 3), m (the layout, which changes at resets with ``resample_layout`` and
+    ``resample_ris``) and the slot metrics
     ``uav_energy`` (J), ``aoi_mean``, ``uploaded``, ``clipped`` are in every step's output.
     Episodes are truncated after T slots. The env draws all its randomness (fading, AO starts,
     random phases, random starts and layouts) from its own ``generator``, seeded by ``seed``.
@@ -72,7 +73,9 @@ class RISUAVEnv(EnvBase):
         self.generator.seed() if seed is None else self.generator.manual_seed(seed)
         cfg = self.config
         self._area = torch.tensor([cfg.x_max, cfg.y_max], device=self.device)
-        self.ris_positions = torch.tensor(cfg.ris_positions, dtype=torch.get_default_dtype(), device=self.device)
+        ris = torch.tensor(cfg.ris_positions, dtype=torch.get_default_dtype(), device=self.device)
+        # (R, 3) shared by the batch, or (*batch, R, 3) with resample_ris (drawn at every reset)
+        self.ris_positions = ris.expand(*self.batch_size, *ris.shape).clone() if cfg.resample_ris else ris
         self.device_positions = device_layout(cfg).to(self.device).expand(*self.batch_size, cfg.n_devices, 2).clone()
         self._ris_links()
         self._make_specs()
@@ -80,8 +83,9 @@ class RISUAVEnv(EnvBase):
     # --- specs ------------------------------------------------------------------------------
     def _make_specs(self) -> None:
         cfg, shape, dev = self.config, self.batch_size, self.device
-        n = cfg.n_devices
+        n, r = cfg.n_devices, len(cfg.ris_positions)
         low, high = (bound.to(dev).repeat(n) for bound in self.block_bounds(cfg))
+        ris_high = torch.tensor([cfg.x_max, cfg.y_max, max(z for *_, z in cfg.ris_positions)], device=dev)
         self.action_spec = Composite(
             action=Composite(
                 discrete=Categorical(n, shape=shape, device=dev),
@@ -103,6 +107,7 @@ class RISUAVEnv(EnvBase):
             ),
             uav_position=Bounded(0.0, self._area.expand(*shape, -1), shape=(*shape, 2), device=dev),
             device_positions=Bounded(0.0, self._area.expand(*shape, n, -1), shape=(*shape, n, 2), device=dev),
+            ris_positions=Bounded(0.0, ris_high.expand(*shape, r, -1), shape=(*shape, r, 3), device=dev),
             aoi=Bounded(1.0, cfg.n_slots + 1.0, shape=(*shape, n), device=dev),
             energy=Bounded(0.0, cfg.e_max, shape=(*shape, n), device=dev),
             slot=Bounded(0, cfg.n_slots, dtype=torch.int64, **scalar),
@@ -155,6 +160,11 @@ class RISUAVEnv(EnvBase):
             self.device_positions = self._blend(
                 tensordict, device_layout(cfg, self.generator, shape), self.device_positions
             )
+        if cfg.resample_ris:
+            xy = torch.rand(*self.ris_positions.shape[:-1], 2, generator=self.generator, device=dev) * self._area
+            drawn = torch.cat([xy, self.ris_positions[..., 2:]], -1)
+            self.ris_positions = self._blend(tensordict, drawn, self.ris_positions)
+        if cfg.resample_layout or cfg.resample_ris:
             self._ris_links()
         if cfg.random_start:
             start = torch.rand(*shape, 2, generator=self.generator, device=dev) * self._area
@@ -176,6 +186,7 @@ class RISUAVEnv(EnvBase):
             fresh = fresh.apply(lambda new, old: self._blend(tensordict, new, old), tensordict.select(*fresh.keys()))
         fresh["observation"] = self._observe(fresh["uav_position"], fresh["aoi"], fresh["energy"])
         fresh["device_positions"] = self.device_positions.clone()
+        fresh["ris_positions"] = self._ris_state()
         fresh["done"] = torch.zeros(*shape, 1, dtype=torch.bool, device=dev)
         fresh["terminated"] = fresh["done"].clone()
         fresh["truncated"] = fresh["done"].clone()
@@ -253,6 +264,7 @@ class RISUAVEnv(EnvBase):
             observation=self._observe(new_position, new_aoi, new_energy),
             uav_position=new_position,
             device_positions=self.device_positions.clone(),
+            ris_positions=self._ris_state(),
             aoi=new_aoi,
             energy=new_energy,
             slot=slot,
@@ -268,11 +280,25 @@ class RISUAVEnv(EnvBase):
             device=dev,
         )
 
-    def set_layout(self, device_positions: torch.Tensor) -> None:
+    def set_layout(self, device_positions: torch.Tensor, ris_positions: torch.Tensor | None = None) -> None:
         """Place the devices at ``device_positions`` ((N, 2) for every env, or (*batch, N, 2)), m,
+        and, with ``resample_ris``, the RISs at ``ris_positions`` ((R, 3) or (*batch, R, 3), m),
         and recompute the layout's RIS links: the next steps, from any state, use that layout."""
         self.device_positions = device_positions.expand(*self.batch_size, -1, -1).clone()
+        if ris_positions is not None:
+            if not self.config.resample_ris:
+                raise ValueError("set_layout(ris_positions=...) needs resample_ris=True (else the config's RISs)")
+            self.ris_positions = ris_positions.expand(*self.batch_size, -1, -1).clone()
         self._ris_links()
+
+    @property
+    def shares_layout(self) -> bool:
+        """Whether every env of the batch has the config's devices and RISs (neither resampled)."""
+        return not (self.config.resample_layout or self.config.resample_ris)
+
+    def _ris_state(self) -> torch.Tensor:
+        """``ris_positions`` of the state, (*batch, R, 3), m."""
+        return self.ris_positions.expand(*self.batch_size, *self.ris_positions.shape[-2:]).clone()
 
     def position_of(self, scheduled: torch.Tensor) -> torch.Tensor:
         """Horizontal position (*batch, *E, 2), m, of the devices indexed by ``scheduled``
@@ -288,14 +314,15 @@ class RISUAVEnv(EnvBase):
         (..., N) (Remark 1). Recomputed only when the layout changes. With the fixed layout every
         env shares them, cached once without the batch dimensions."""
         positions = self.device_positions
-        if not self.config.resample_layout:
+        if self.shares_layout:
             positions = positions.reshape(-1, *positions.shape[-2:])[0]  # (N, 2), the same in every env
         devices = channels.with_height(positions, 0.0)
-        ris = self.ris_positions.view(-1, *(1,) * (devices.dim() - 2), 3)  # (R, ..., 3)
+        surfaces = self.ris_positions.expand(*positions.shape[:-2], *self.ris_positions.shape[-2:])
+        ris = surfaces.movedim(-2, 0)  # (R, ..., 3)
         los, scale = channels.ris_device_components(ris, devices.unsqueeze(0), self.config)
         self._ris_los = los.movedim(0, -3)
         self._ris_scale = scale.movedim(0, -2)
-        self._serving = channels.serving_ris_index(devices, self.ris_positions)
+        self._serving = channels.serving_ris_index(devices, self.ris_positions[..., None, :, :])
 
     def _gains(self, position: torch.Tensor, scheduled: torch.Tensor) -> torch.Tensor:
         """Effective gains G_n (..., N) of all devices under the phases chosen for ``scheduled``.
@@ -312,7 +339,7 @@ class RISUAVEnv(EnvBase):
             channels.distance(uav[..., None, :], devices), channels.complex_normal((*shape, n), gen, dev), cfg
         )
         pick = scheduled[..., None]
-        shared = not cfg.resample_layout  # one layout: links (R, N, M), (R, N), serving (N,)
+        shared = self.shares_layout  # one layout: links (R, N, M), (R, N), serving (N,)
         if shared:
             serving = self._serving[scheduled]  # (...)
             los_scheduled = self._ris_los[serving, scheduled]  # (..., M)
@@ -324,7 +351,9 @@ class RISUAVEnv(EnvBase):
             los_scheduled = los.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2)
             scale = self._ris_scale.expand(*shape, *self._ris_scale.shape[-2:])
             scale = scale.gather(-2, serving[..., None, None].expand(*shape, 1, n)).squeeze(-2)  # (..., N)
-        h_ur = channels.uav_ris_channel(uav, self.ris_positions[serving], cfg)  # (..., M)
+        surfaces = self.ris_positions.expand(*shape, *self.ris_positions.shape[-2:])  # each env's RISs
+        ris = surfaces.gather(-2, serving[..., None, None].expand(*shape, 1, 3)).squeeze(-2)
+        h_ur = channels.uav_ris_channel(uav, ris, cfg)  # (..., M)
 
         h_rd = los_scheduled + scale.gather(-1, pick) * channels.complex_normal((*shape, m), gen, dev)
         cascade = h_rd * h_ur  # c_m = h_RD[m] h_UR[m] of the scheduled device (Eq. 7), (..., M)
@@ -332,7 +361,7 @@ class RISUAVEnv(EnvBase):
         reflection = phases.configure(cfg.phase, h_direct_scheduled, cascade, cfg.bits, cfg.ao_iters, gen)
 
         weights = h_ur * reflection  # h_UR[m] phi_m
-        if shared and len(self.ris_positions) == 1:  # one RIS: one product with its (N, M) links
+        if shared and len(cfg.ris_positions) == 1:  # one RIS: one product with its (N, M) links
             reflected_los = weights @ self._ris_los[0].mT
         elif shared:
             reflected_los = (self._ris_los[serving] @ weights[..., :, None]).squeeze(-1)

@@ -197,7 +197,7 @@ class GreedyPolicy(_HeuristicPolicy):
         devices = env.device_positions.expand(*position.shape[:-1], cfg.n_devices, 2)
         if not self.ris_waypoint or cfg.phase == "off":
             return devices
-        ris = serving_ris(with_height(devices, 0.0), env.ris_positions)[..., :2]
+        ris = serving_ris(with_height(devices, 0.0), env.ris_positions[..., None, :, :])[..., :2]
         from_ris = self._can_upload(self._upload_time(ris).diagonal(dim1=-2, dim2=-1), energy)
         nearer = distance(ris, position[..., None, :]) < distance(devices, position[..., None, :])
         return torch.where((from_ris & nearer)[..., None], ris, devices)
@@ -279,8 +279,8 @@ class TowardDeviceRule(nn.Module):
 
     def __init__(self, env: RISUAVEnv, margin: float = 2.0):
         super().__init__()
-        if env.config.resample_layout:
-            raise ValueError("TowardDeviceRule needs a fixed layout: allowed resample_layout=False")
+        if not env.shares_layout:
+            raise ValueError("TowardDeviceRule needs a fixed layout: allowed resample_layout=False, resample_ris=False")
         self.config, self.margin = env.config, margin
         self.register_buffer("devices", env.device_positions.reshape(-1, env.config.n_devices, 2)[0].clone())
         self.register_buffer("ris", env.ris_positions.clone())

@@ -66,12 +66,16 @@ class RolloutPolicy(_HeuristicPolicy):
         self._simulator = None
 
     def simulator(self, batch: torch.Size) -> tuple[RISUAVEnv, GreedyPolicy]:
-        """The private env of batch ``batch`` (episodes, samples) with the env's layout, and Greedy on it."""
-        if self._simulator is None or self._simulator[0].batch_size != batch:
+        """The private env of batch ``batch`` (episodes, samples) with the env's current layout
+        (resampled layouts change at resets), and Greedy on it."""
+        fresh = self._simulator is None or self._simulator[0].batch_size != batch
+        if fresh:
             sim = RISUAVEnv(self.config, batch_size=batch, device=self.env.device)
             sim.generator = self.generator
-            sim.set_layout(self.env.device_positions.unsqueeze(-3).expand(*batch, -1, -1))
             self._simulator = sim, GreedyPolicy(sim, margin=self.margin)
+        if fresh or not self.env.shares_layout:
+            ris = self.env.ris_positions.unsqueeze(-3).expand(*batch, -1, -1) if self.config.resample_ris else None
+            self._simulator[0].set_layout(self.env.device_positions.unsqueeze(-3).expand(*batch, -1, -1), ris)
         return self._simulator
 
     def scores(self, tensordict: TensorDictBase, discrete: torch.Tensor, params: torch.Tensor) -> torch.Tensor:
