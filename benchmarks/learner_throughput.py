@@ -6,8 +6,10 @@ learning, evaluations excluded) of each learner at its default settings, side by
 Each learner trains through ``ris_torchrl.train.train`` (the ``ris-train`` loop itself) for a few
 generations of the default scenario and trainer; its rate is the frames of those generations over
 their rollout and update seconds from ``metrics.csv``, the first generation left out (warm-up).
-The ratio columns are against AO-IPDQN and against PPO over the candidates with the MLP policy
-(``hppo_candidates``; the generalist's attention network is the same method on per-device tokens).
+The collection and learning columns are seconds per generation (learning: GAE and the minibatch
+steps, or the gradient updates). The ratio columns are against AO-IPDQN and against PPO over the
+candidates with the MLP policy (``hppo_candidates``; the generalist's attention network is the
+same method on per-device tokens).
 Figures go to benchmarks/README.md.
 """
 
@@ -24,8 +26,9 @@ from hydra import compose, initialize_config_module
 import ris_torchrl.train as ris_train
 
 
-def steps_per_second(algo: str, generations: int, directory: Path) -> tuple[float, int]:
-    """Env steps per second of ``algo``'s training loop, and the env steps of one generation."""
+def steps_per_second(algo: str, generations: int, directory: Path) -> tuple[float, int, float, float]:
+    """Env steps per second of ``algo``'s training loop, the env steps of one generation, and its
+    mean seconds of collection and of learning per generation."""
     with initialize_config_module("ris_torchrl.conf", version_base=None):
         cfg = compose(
             "config",
@@ -35,8 +38,8 @@ def steps_per_second(algo: str, generations: int, directory: Path) -> tuple[floa
     ris_train.train(cfg, directory / algo)
     rows = list(csv.DictReader((directory / algo / "metrics.csv").open()))[1:]
     frames = int(rows[0]["frames"]) // int(rows[0]["generation"])
-    seconds = sum(float(row["rollout_s"]) + float(row["update_s"]) for row in rows)
-    return frames * len(rows) / seconds, frames
+    rollout, update = (sum(float(row[key]) for row in rows) / len(rows) for key in ("rollout_s", "update_s"))
+    return frames / (rollout + update), frames, rollout, update
 
 
 def main() -> None:
@@ -51,13 +54,15 @@ def main() -> None:
             rates[algo] = steps_per_second(algo, args.generations, Path(directory))
     print(f"torch {torch.__version__}, 1 thread, {args.generations - 1} timed generations per learner\n")
     print(
-        "| learner | env steps per generation | env steps/s (learning included) | ratio to ipdqn | to hppo_candidates |"
+        "| learner | env steps per generation | collection s | learning s | env steps/s (learning included) "
+        "| ratio to ipdqn | to hppo_candidates |"
     )
-    print("| --- | --- | --- | --- | --- |")
+    print("| --- | --- | --- | --- | --- | --- | --- |")
     base = rates.get("ipdqn", next(iter(rates.values())))[0]
     mlp = rates.get("hppo_candidates", (float("nan"),))[0]
-    for algo, (rate, frames) in rates.items():
-        print(f"| {algo} | {frames:,} | {rate:,.0f} | {rate / base:.1f} | {rate / mlp:.2f} |")
+    for algo, (rate, frames, rollout, update) in rates.items():
+        ratios = f"{rate / base:.1f} | {rate / mlp:.2f}"
+        print(f"| {algo} | {frames:,} | {rollout:.1f} | {update:.1f} | {rate:,.0f} | {ratios} |")
 
 
 if __name__ == "__main__":

@@ -71,6 +71,15 @@ def with_words(rule: Rule, words: str) -> Rule:
     return rule[0], words
 
 
+def integer_range(low: int, high: int) -> Rule:
+    """A list [a, b] of integers with low <= a <= b <= high."""
+    check, _ = integer(low, high)
+    return (
+        lambda v: isinstance(v, (list, tuple)) and len(v) == 2 and all(check(n) for n in v) and v[0] <= v[1],
+        f"a list [a, b] of integers with {low} <= a <= b <= {high}",
+    )
+
+
 BOOLEAN: Rule = ((lambda v: isinstance(v, bool)), "true or false")
 SEED = with_words(integer(0, 2**63 - 1), "an integer in [0, 2^63 - 1]")
 # shared by the learners

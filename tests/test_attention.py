@@ -10,11 +10,12 @@ from hydra import compose, initialize_config_module
 from tensordict import TensorDict
 
 from ris_torchrl import RISUAVEnv, SystemConfig, conf
-from ris_torchrl.loops.onpolicy import build_hppo, policy_factory
+from ris_torchrl.loops.onpolicy import build_hppo, estimate_advantages, policy_factory
 from ris_torchrl.modules.attention import (
     DeviceHybridNet,
     PointerLogits,
     PooledValue,
+    Tokens,
     candidate_features,
     device_features,
 )
@@ -118,3 +119,24 @@ def test_one_network_runs_on_5_10_and_20_devices(action):
         assert ((scheduled >= 0) & (scheduled < n)).all()
         assert env.action_spec.is_in(rollout[:, 0].select("action"))
         assert torch.isfinite(rollout["next", "reward"]).all()
+
+
+@pytest.mark.parametrize("steps", [6, 9], ids=["whole episodes", "an episode ends inside"])
+@pytest.mark.parametrize("action", ["candidates", "hybrid"])
+def test_the_values_tokens_of_a_collected_batch_are_those_of_its_states(action, steps):
+    """The collection policy writes the value's device tokens of the states it acts on, and
+    `estimate_advantages` those of the next states (the following step's within an episode):
+    both equal the tokens computed afresh from each state, also where an episode ends inside
+    the batch and the next row starts from a reset."""
+    config = algo(f"algo.action={action}", "algo.obs_norm=true")
+    env = RISUAVEnv(
+        SystemConfig(n_devices=N, n_slots=6, resample_layout=True, resample_ris=True), batch_size=(3,), seed=0
+    )
+    parts = build_hppo(config, env)
+    with torch.no_grad():
+        batch = env.rollout(steps, parts.policy, break_when_any_done=False)
+    batch["next", "reward"] = batch["next", "reward"] * 0.01
+    estimate_advantages(parts, batch)
+    afresh = Tokens(env, out_key="fresh")
+    for states in (batch, batch["next"]):
+        torch.testing.assert_close(states["value_tokens"], afresh(states.clone())["fresh"], rtol=0.0, atol=0.0)

@@ -79,6 +79,8 @@ def test_every_override_is_accepted_whole_or_refused_naming_the_key(key, value):
         ("algo.eps_end=0.9", "[0, algo.eps_init"),
         ("algo.schedule=nearest algo=greedy", "one of ready, target"),
         ("algo.heads=3 algo=hppo", "a divisor of algo.embed_dim=16"),
+        ("algo.train_devices=[8,3] algo=generalist", "a list [a, b] of integers with 1 <= a <= b <= 4096"),
+        ("algo.train_devices=[3,8] algo=hppo", "null unless algo.network=attention and algo.action=candidates"),
         ("env.e_max=-1", "[1e-30, 1e+30]"),
         ("env.n_devices=0", "an integer in [1, 4096]"),
         ("algo.method=nowhere.Method", "the dotted path of an importable class (ModuleNotFoundError"),
@@ -113,6 +115,24 @@ def finished(tmp_path_factory):
         cfg = compose("config", overrides=[*SMOKE, "algo=ipdqn", "trainer.checkpoint_every=1"])
     ris_train.train(cfg, run_dir)
     return run_dir
+
+
+def test_a_sweep_continues_a_run_written_before_a_model_switch_existed(finished, tmp_path):
+    """A finished run whose config.yaml predates a `SystemConfig` field (its line removed) is the
+    same job as one with the field at its default: the sweep keeps it instead of refusing it."""
+    config = (finished / "config.yaml").read_text()
+    assert "  resample_layout: false\n" in config
+    (tmp_path / "config.yaml").write_text(config.replace("  resample_layout: false\n", ""))
+    (tmp_path / "summary.json").write_text((finished / "summary.json").read_text())
+    with initialize_config_module("ris_torchrl.conf", version_base=None):
+        cfg = compose("config", overrides=[*SMOKE, "algo=ipdqn", "trainer.checkpoint_every=1"])
+        changed = compose(
+            "config", overrides=[*SMOKE, "algo=ipdqn", "trainer.checkpoint_every=1", "env.resample_layout=true"]
+        )
+    summary = json.loads((finished / "summary.json").read_text())
+    assert ris_train.continue_or_refuse(cfg, tmp_path, in_sweep=True) == (cfg, summary)
+    with pytest.raises(RunFileError, match="differs from this job's in env.resample_layout"):
+        ris_train.continue_or_refuse(changed, tmp_path, in_sweep=True)
 
 
 def test_truncated_or_foreign_checkpoint_names_the_file(finished, tmp_path):

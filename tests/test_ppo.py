@@ -161,6 +161,13 @@ RESUMED_RUNS = {
     "hppo_mlp": ["algo=hppo", "algo.network=mlp", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "hppo_candidates": ["algo=hppo_candidates", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
     "generalist": ["algo=generalist", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=2"],
+    "generalist_device_counts": [
+        "algo=generalist",
+        "algo.train_devices=[3,12]",
+        "trainer.envs=8",
+        "algo.minibatch_size=64",
+        "algo.epochs=2",
+    ],
     "ipdqn": ["algo=ipdqn"],
     # a method from outside the package: the "Add your own method" tutorial's
     "candidate_dqn": ["algo=candidate_dqn", f"hydra.searchpath=[file://{OWN_METHOD}/conf]"],
@@ -194,11 +201,18 @@ def test_resume_from_a_checkpoint_gives_the_uninterrupted_run(tmp_path, monkeypa
     assert summary["selected_generation"] == int(best["generation"])
     assert summary["return"] == pytest.approx(float(best["eval_return"]))  # the selected policy, re-evaluated
     cfg = config(*overrides)
-    if OmegaConf.select(cfg, "algo.obs_norm", default=False):  # the norms saw every state (device token)
+    if OmegaConf.select(cfg, "algo.train_devices"):  # each generation on its own drawn device count
+        counts = [int(row["train_devices"]) for row in rows]
+        assert len(set(counts)) > 1 and all(3 <= n <= 12 for n in counts), counts
+    elif OmegaConf.select(cfg, "algo.obs_norm", default=False):  # the norms saw every state (every token)
         loss = checkpoint.load(tmp_path / "run")["agent"]["loss"]
-        counts = {key: value.item() for key, value in loss.items() if key.endswith(".count")}
-        per_state = cfg.env.n_devices if cfg.algo.network == "attention" else 1
-        assert len(counts) == 2 and set(counts.values()) == {4 * 8 * cfg.env.n_slots * per_state}, counts
+        counts = {key.split("_")[0]: value.item() for key, value in loss.items() if key.endswith(".count")}
+        n, attention = cfg.env.n_devices, cfg.algo.network == "attention"
+        tokens = {
+            "actor": (n + 2 if cfg.algo.action == "candidates" else n) if attention else 1,
+            "critic": n if attention else 1,
+        }
+        assert counts == {part: 4 * 8 * cfg.env.n_slots * per_state for part, per_state in tokens.items()}, counts
 
 
 @pytest.mark.e2e  # trains hybrid PPO to its target (about 30 s beside two runs)

@@ -47,11 +47,14 @@ from ..rules import (
     REWARD_SCALE,
     check,
     integer,
+    integer_range,
     nullable,
     number,
     one_of,
     setting,
 )
+
+VALUE_TOKENS = "value_tokens"  # the attention value's input: the device tokens of a state
 
 
 @dataclass
@@ -59,7 +62,8 @@ class HPPOParts:
     """Hybrid PPO's modules on one env: the actor (a ``ProbabilisticActor``), the value network,
     the whole collection policy (inputs, actor, masked log-probs or the chosen candidate), the loss,
     and ``value_inputs``: None, or (the attention network) the module writing the value's device
-    tokens, run once on a generation's states and next states (the minibatches reuse them)."""
+    tokens ``VALUE_TOKENS`` (the collection policy writes them for the states it acts on,
+    `estimate_advantages` those of the next states; the minibatches reuse them)."""
 
     actor: torch.nn.Module
     value: torch.nn.Module
@@ -92,7 +96,7 @@ def build_hppo(algo: DictConfig, env: EnvBase) -> HPPOParts:
     )
     # the per-token value is faster in GAE's plain loop than under vmap (2.2 s against 3.3 s a generation)
     loss.make_value_estimator(gamma=algo.gamma, lmbda=algo.lmbda, deactivate_vmap=algo.network == "attention")
-    value_inputs = Tokens(env, out_key="value_tokens") if algo.network == "attention" else None
+    value_inputs = Tokens(env, out_key=VALUE_TOKENS) if algo.network == "attention" else None
     return HPPOParts(actor, value, collection_policy(inputs, actor, layout), loss, value_inputs)
 
 
@@ -121,7 +125,7 @@ def _attention_modules(algo: DictConfig, env: EnvBase):
         raise ValueError("algo.network=attention needs a RISUAVEnv (its per-device tokens): allowed mlp for other envs")
     sizes = dict(dim=algo.embed_dim, heads=algo.heads, layers=algo.attention_layers)
     layout = None
-    inputs = Tokens(env, GreedyCandidates(env) if algo.action == "candidates" else None)
+    inputs = attention_inputs(env, algo.action)
     norm_size = inputs.features if algo.obs_norm else None
     if algo.action == "candidates":
         logits = PointerLogits(inputs.features, prior=algo.greedy_prior, **sizes)
@@ -132,8 +136,14 @@ def _attention_modules(algo: DictConfig, env: EnvBase):
         actor = make_hybrid_actor(net, "tokens", layout, norm_size)
     pooled = PooledValue(DEVICE_FEATURES, algo.value_dim, algo.value_layers)
     value_size = DEVICE_FEATURES if algo.obs_norm else None
-    value = normalized_input(pooled, "value_tokens", ["state_value"], value_size, ValueOperator)
+    value = normalized_input(pooled, VALUE_TOKENS, ["state_value"], value_size, ValueOperator)
     return actor, value, inputs, layout
+
+
+def attention_inputs(env: RISUAVEnv, action: str) -> Tokens:
+    """The attention policy's tokens on ``env`` (its candidates' with ``action="candidates"``, else
+    its devices'), also writing the value's device tokens ``VALUE_TOKENS``."""
+    return Tokens(env, GreedyCandidates(env) if action == "candidates" else None, device_key=VALUE_TOKENS)
 
 
 def policy_factory(algo: DictConfig, env: EnvBase | None = None):
@@ -153,13 +163,26 @@ def policy_factory(algo: DictConfig, env: EnvBase | None = None):
 
 
 def estimate_advantages(parts: HPPOParts, batch: TensorDict) -> None:
-    """GAE: write ``"advantage"`` and ``"value_target"`` into ``batch`` (whole episodes), first
-    the value's tokens of its states and next states (``parts.value_inputs``, if any)."""
+    """GAE: write ``"advantage"`` and ``"value_target"`` into ``batch`` (envs x steps), first
+    the value's tokens of its next states (``parts.value_inputs``, if any, `next_state_tokens`)."""
     with torch.no_grad():
         if parts.value_inputs is not None:
-            parts.value_inputs(batch)
-            parts.value_inputs(batch["next"])
+            next_state_tokens(parts.value_inputs, batch)
         parts.loss.value_estimator(batch)
+
+
+def next_state_tokens(tokens: Tokens, batch: TensorDict) -> None:
+    """Write the tokens of ``batch``'s next states (and of its states, unless the collection
+    policy wrote them): within an episode the next state of step t is the state of step t + 1,
+    so only the last step's are computed when no episode ends before the last step."""
+    key = tokens.out_key
+    if key not in batch.keys():
+        tokens(batch)
+    if batch.ndim == 2 and not batch["next", "done"][:, :-1].any():
+        last = tokens(batch["next"][:, -1:].select(*tokens.in_keys))[key]
+        batch["next", key] = torch.cat([batch[key][:, 1:], last], 1)
+    else:
+        tokens(batch["next"])
 
 
 def update_input_norms(parts: HPPOParts, batch: TensorDict) -> None:
@@ -203,6 +226,7 @@ class HybridPPOSettings(MethodSettings):
     network: str = setting(one_of("mlp", "attention"))
     hidden_sizes: list[int] = setting(HIDDEN_SIZES)
     obs_norm: bool = setting(BOOLEAN, absent=False)
+    train_devices: list[int] | None = setting(nullable(integer_range(1, 4096)), absent=None)
     embed_dim: int = setting(integer(1, 4096))
     heads: int = setting(integer(1, 64))
     attention_layers: int = setting(integer(1, 16))
@@ -233,9 +257,13 @@ class HybridPPOMethod:
 
     @staticmethod
     def check_config(cfg: DictConfig) -> None:
-        """The checks across settings: the attention heads divide the embedding."""
+        """The checks across settings: the attention heads divide the embedding; a device-count
+        range needs the network and the action that any count fits."""
         dim = cfg.algo.embed_dim
         check("algo.heads", cfg.algo.heads, (lambda heads: dim % heads == 0, f"a divisor of algo.embed_dim={dim}"))
+        fits = cfg.algo.network == "attention" and cfg.algo.action == "candidates"
+        allowed = "null unless algo.network=attention and algo.action=candidates"
+        check("algo.train_devices", cfg.algo.train_devices, (lambda counts: counts is None or fits, allowed))
 
     @staticmethod
     def runs_on_any_device_count(algo: DictConfig) -> bool:
@@ -247,6 +275,10 @@ class HybridPPOMethod:
     def __init__(self, run: TrainingRun):
         cfg, system, algo, trainer = run.cfg, run.system, run.algo, run.trainer
         self.algo = algo
+        if algo.train_devices is not None and not system.resample_layout:
+            raise ValueError(
+                f"algo.train_devices={list(algo.train_devices)} needs env.resample_layout=true (a layout per count)"
+            )
         training = system.replace(random_start=trainer.exploring_starts, phase=algo.train_phase or system.phase)
         self.env = RISUAVEnv(training, batch_size=(trainer.envs,), device=cfg.device, seed=cfg.seed)
         self.parts = build_hppo(algo, self.env)
@@ -262,6 +294,7 @@ class HybridPPOMethod:
         self.generator = torch.Generator().manual_seed(cfg.seed)  # minibatch order
         self.make_policy = policy_factory(algo)
         self.batches = None  # the collector's iterator, started by the first generation (after a resume)
+        self.training = training
 
     def current(self) -> dict:
         actor, value = TensorDict.from_module(self.parts.actor).data, TensorDict.from_module(self.parts.value).data
@@ -290,12 +323,32 @@ class HybridPPOMethod:
             "energy": f"{row['train_energy']:.0f}",
         }
 
+    def collect_with_drawn_device_count(self) -> tuple[TensorDict, int]:
+        """``algo.train_devices``: a generation's episodes on a device count drawn uniformly from
+        the range (from the training env's generator, which every such env shares), by the
+        same actor through a collection policy and a ``Collector`` built for that count."""
+        low, high = self.algo.train_devices
+        n = int(torch.randint(low, high + 1, (), generator=self.env.generator))
+        env = RISUAVEnv(self.training.replace(n_devices=n), batch_size=self.env.batch_size, device=self.env.device)
+        env.generator = self.env.generator
+        policy = collection_policy(attention_inputs(env, "candidates"), self.parts.actor, None)
+        collector = Collector(
+            env, policy, frames_per_batch=self.frames_per_generation, total_frames=-1,
+            reset_at_each_iter=True, auto_register_policy_transforms=False,
+        )  # fmt: skip
+        batch = next(iter(collector))
+        collector.shutdown()
+        return batch, n
+
     def train_generation(self, generation: int) -> tuple[dict, dict[str, float]]:
-        if self.batches is None:
-            self.batches = iter(self.collector)
         # collect trainer.envs whole episodes of the stochastic policy
         tic = time.perf_counter()
-        batch = next(self.batches)
+        if self.algo.train_devices is not None:
+            batch, devices = self.collect_with_drawn_device_count()
+        else:
+            if self.batches is None:
+                self.batches = iter(self.collector)
+            batch, devices = next(self.batches), self.training.n_devices
         fitness = batch["next", "reward"].sum((-2, -1))  # episode returns (the env's reward)
         train_aoi, train_energy = batch["next", "aoi_mean"].mean().item(), batch["next", "uav_energy"].mean().item()
         batch["next", "reward"] = learning_reward(batch, self.algo)
@@ -326,4 +379,6 @@ class HybridPPOMethod:
             "kl": means["kl_approx"],
             "clip_fraction": means["clip_fraction"],
         }
+        if self.algo.train_devices is not None:
+            row["train_devices"] = devices
         return row, means

@@ -25,22 +25,22 @@ from ..policies.heuristics import can_upload, upload_time
 
 DEVICE_FEATURES = 11  # per device: 2 + 2 offsets, AoI, energy, upload time, ready, slot, 2 UAV position
 CANDIDATE_FEATURES = DEVICE_FEATURES + 6  # the scheduled device's, then move (2), charge, kind (3)
-STATE_KEYS = ["uav_position", "device_positions", "aoi", "energy", "slot"]
+STATE_KEYS = ["uav_position", "device_positions", "ris_positions", "aoi", "energy", "slot"]
 
 
 def device_features(env: RISUAVEnv, state: TensorDictBase, margin: float = 2.0) -> torch.Tensor:
     """Tokens (..., N, 11) of the devices of ``state`` (read from its keys, so a stored transition
-    gives its own layout): offset of the device and of its serving RIS from the UAV / area, AoI / T,
+    gives its own layout, devices and RISs): offset of the device and of its serving RIS from the UAV / area, AoI / T,
     energy / E_max, Greedy's upload-time estimate from the UAV's position / t_d (`upload_time`,
     capped at 2), whether the device can upload from directly above it, then the slot / T and the
     UAV's position / area (the same on every token)."""
     cfg = env.config
     area = torch.tensor([cfg.x_max, cfg.y_max], device=state.device)
-    uav, devices = state["uav_position"], state["device_positions"]
+    uav, devices, surfaces = state["uav_position"], state["device_positions"], state["ris_positions"]
     aoi, energy = state["aoi"], state["energy"]
-    ris = serving_ris(with_height(devices, 0.0), env.ris_positions)[..., :2]
-    tau = upload_time(cfg, devices, env.ris_positions, uav[..., None, :], margin)[..., 0, :]
-    overhead = upload_time(cfg, devices, env.ris_positions, devices, margin).diagonal(dim1=-2, dim2=-1)
+    ris = serving_ris(with_height(devices, 0.0), surfaces[..., None, :, :])[..., :2]
+    tau = upload_time(cfg, devices, surfaces, uav[..., None, :], margin)[..., 0, :]
+    overhead = upload_time(cfg, devices, surfaces, devices, margin).diagonal(dim1=-2, dim2=-1)
     ready = can_upload(cfg, overhead, energy)
     n = devices.shape[-2]
     shared = torch.cat([state["slot"].to(uav.dtype)[..., None] / cfg.n_slots, uav / area], -1)
@@ -57,14 +57,19 @@ def device_features(env: RISUAVEnv, state: TensorDictBase, margin: float = 2.0) 
 
 
 def candidate_features(
-    env: RISUAVEnv, state: TensorDictBase, discrete: torch.Tensor, params: torch.Tensor
+    env: RISUAVEnv,
+    state: TensorDictBase,
+    discrete: torch.Tensor,
+    params: torch.Tensor,
+    devices: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """Tokens (..., K, 17) of Greedy's K candidate actions (``discrete`` (..., K), ``params``
     (..., K, 3 N) of `ris_torchrl.policies.GreedyCandidates`): the scheduled device's
-    `device_features`, then the move it flies / a_max, its charging time / t_d and its kind
-    (Greedy's action, a device's, Greedy's with a whole-slot charge) one-hot."""
+    `device_features` (``devices``, computed if not given), then the move it flies / a_max, its
+    charging time / t_d and its kind (Greedy's action, a device's, Greedy's with a whole-slot
+    charge) one-hot."""
     cfg = env.config
-    devices = device_features(env, state)
+    devices = device_features(env, state) if devices is None else devices
     k, n = discrete.shape[-1], devices.shape[-2]
     scheduled = devices.gather(-2, discrete[..., None].expand(*discrete.shape, devices.shape[-1]))
     blocks = params.unflatten(-1, (n, PARAMS_PER_DEVICE))
@@ -79,13 +84,20 @@ def candidate_features(
 class Tokens(TensorDictModuleBase):
     """Write the tokens ``out_key`` (..., L, F) of a state: its devices', or (``candidates``, a
     `ris_torchrl.policies.GreedyCandidates`) its candidate actions', which also writes the
-    candidates' actions under ``("candidates", "discrete")`` and ``("candidates", "params")``."""
+    candidates' actions under ``("candidates", "discrete")`` and ``("candidates", "params")``;
+    with ``device_key`` also the device tokens there (the value's input, computed once)."""
 
-    def __init__(self, env: RISUAVEnv, candidates: nn.Module | None = None, out_key: str = "tokens"):
+    def __init__(
+        self,
+        env: RISUAVEnv,
+        candidates: nn.Module | None = None,
+        out_key: str = "tokens",
+        device_key: str | None = None,
+    ):
         super().__init__()
-        self.env, self.candidates, self.out_key = env, candidates, out_key
+        self.env, self.candidates, self.out_key, self.device_key = env, candidates, out_key, device_key
         self.in_keys = list(STATE_KEYS)
-        self.out_keys = [out_key]
+        self.out_keys = [out_key] + ([device_key] if device_key else [])
         if candidates is not None:
             self.out_keys += [("candidates", "discrete"), ("candidates", "params")]
 
@@ -95,11 +107,14 @@ class Tokens(TensorDictModuleBase):
         return DEVICE_FEATURES if self.candidates is None else CANDIDATE_FEATURES
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        devices = device_features(self.env, tensordict)
+        if self.device_key:
+            tensordict[self.device_key] = devices
         if self.candidates is None:
-            tensordict[self.out_key] = device_features(self.env, tensordict)
+            tensordict[self.out_key] = devices
             return tensordict
         discrete, params = self.candidates(tensordict)
-        tensordict[self.out_key] = candidate_features(self.env, tensordict, discrete, params)
+        tensordict[self.out_key] = candidate_features(self.env, tensordict, discrete, params, devices)
         tensordict["candidates", "discrete"], tensordict["candidates", "params"] = discrete, params
         return tensordict
 

@@ -16,6 +16,7 @@ algo:
   network: attention        # attention: per-device tokens (any layout, any device count; a RISUAVEnv); mlp: tanh MLPs over the flat observation (one layout, one device count; any hybrid env)
   hidden_sizes: [128, 128]  # mlp
   obs_norm: true            # inputs (flat, or per token feature) standardised by their running mean and std (TorchRL's ObservationNorm), updated after each generation
+  train_devices: null       # attention over candidates, resampled layouts: [a, b], each generation's training episodes on a device count drawn uniformly from a..b (null: env.n_devices)
   embed_dim: 16             # attention: token width
   heads: 2                  # attention: heads per layer (divides embed_dim)
   attention_layers: 1       # attention: self-attention blocks
