@@ -14,5 +14,6 @@ algo:
   network: attention
   epochs: 4                 # half of hppo_candidates': the per-token networks cost about 3x the MLP's per sample
   value_dim: 64             # the value's width (16: it stayed at Greedy's level on the random layouts, docs/agents.md)
+  obs_norm: true            # Greedy's level passed by generation 10 instead of 30 on the screening run (docs/agents.md)
 env:
   resample_layout: true

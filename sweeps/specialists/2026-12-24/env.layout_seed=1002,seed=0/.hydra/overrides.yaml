@@ -1,0 +1,4 @@
+- env.layout_seed=1002
+- seed=0
+- +experiment=specialists
+- launcher=serial
