@@ -3,7 +3,7 @@
 # scenario: hybrid PPO over Greedy's candidate actions, hybrid PPO on the env's own action, the
 # rollout planner (simulates at decision time), the paper's AO-IPDQN, DQN over the scheduled
 # device, Greedy and Random; each learner at its own budget (hppo_candidates: trainer/ppo.yaml, 8-12
-# minutes a run; hppo: trainer/hppo.yaml, 14-16).
+# minutes a run; hppo: trainer/hppo.yaml, 12-16).
 #   ris-train -m +experiment=beat_greedy   then   ris-report multirun/beat_greedy/<time>
 defaults:
   - /launcher: local

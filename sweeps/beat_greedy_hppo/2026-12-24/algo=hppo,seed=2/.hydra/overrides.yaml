@@ -1,0 +1,4 @@
+- algo=hppo
+- seed=2
+- +experiment=beat_greedy
+- trainer.progress=False
