@@ -59,7 +59,8 @@ def eval_parser() -> argparse.ArgumentParser:
         "beside Greedy and Random on that scenario.",
         epilog="examples:\n"
         "  ris-eval runs/generalist/<date>_<time>                     the run's own scenario\n"
-        "  ris-eval RUN env.resample_layout=false env.layout_seed=3   one fixed layout\n"
+        "  ris-eval RUN env.resample_layout=false env.layout_seed=3   one fixed layout (and env.resample_ris=false\n"
+        "                                                             for a run trained with resample_ris)\n"
         "  ris-eval RUN env.n_devices=15 scenario=two_ris             15 devices, two RISs\n"
         "writes summary.json (and references.json, trajectory.png, convergence.png) into RUN/eval, or\n"
         "RUN/eval/<overrides> for another scenario (or --out). Exit code 2: a bad override, or a policy\n"

@@ -26,6 +26,8 @@ SCENARIOS = Path(conf.__file__).parent / "scenario"
 SCENARIO_NAMES = sorted(path.stem for path in SCENARIOS.glob("*.yaml"))  # the files of conf/scenario
 TEST_NAME = "test.json"  # a run's results on its experiment's test set
 TESTED = ("aoi", "energy_per_slot", "return")
+# a test scenario is one fixed layout, devices and RISs, whatever the run trained on
+FIXED_LAYOUT = ["env.resample_layout=false", "env.resample_ris=false"]
 
 
 def with_overrides(cfg: DictConfig, overrides: list[str]) -> DictConfig:
@@ -55,12 +57,13 @@ def with_overrides(cfg: DictConfig, overrides: list[str]) -> DictConfig:
 
 def held_out_layouts(cfg: DictConfig) -> dict[str, list[str]]:
     """The held-out layouts of ``cfg.test`` by name, as overrides of the run's config:
-    ``layouts`` fixed layouts ``layout<seed>``, seeds from ``first_layout``."""
+    ``layouts`` fixed layouts ``layout<seed>`` (devices and RISs, `FIXED_LAYOUT`), seeds from
+    ``first_layout``."""
     test = cfg.get("test")
     if not test:
         return {}
     seeds = range(test.first_layout, test.first_layout + test.layouts)
-    return {f"layout{seed}": ["env.resample_layout=false", f"env.layout_seed={seed}"] for seed in seeds}
+    return {f"layout{seed}": [*FIXED_LAYOUT, f"env.layout_seed={seed}"] for seed in seeds}
 
 
 def test_set(cfg: DictConfig) -> dict[str, list[str]]:
@@ -69,7 +72,7 @@ def test_set(cfg: DictConfig) -> dict[str, list[str]]:
     layout); empty without a ``test`` section."""
     if not cfg.get("test"):
         return {}
-    suite = {name: ["env.resample_layout=false", f"scenario={name}"] for name in cfg.test.scenarios}
+    suite = {name: [*FIXED_LAYOUT, f"scenario={name}"] for name in cfg.test.scenarios}
     return {**held_out_layouts(cfg), **suite}
 
 

@@ -14,6 +14,8 @@ from hydra import initialize_config_module
 from omegaconf import OmegaConf
 
 import ris_torchrl.train  # noqa: F401  (registers the env config node)
+from ris_torchrl import scenarios
+from ris_torchrl.envs import SystemConfig
 from ris_torchrl.report import report
 from ris_torchrl.train import flatten
 
@@ -118,6 +120,20 @@ def test_generalize_trains_the_generalist_on_random_layouts_and_tests_on_held_ou
     assert specialists["algo"]["name"] == "hppo_candidates" and not specialists["env"]["resample_layout"]
     layouts = specialists["hydra"]["sweeper"]["params"]["env.layout_seed"].split(",")
     assert all(1000 <= int(seed) < 1020 for seed in layouts)
+
+
+def test_the_test_set_is_fixed_layouts_whatever_the_run_trained_on():
+    """A run trained on resampled device and RIS positions is tested on fixed ones: each test
+    scenario's system draws neither, and the held-out layouts differ from one another."""
+    config = OmegaConf.create(compose("+experiment=generalize", "seed=0", "env.resample_ris=true"))
+    assert config.env.resample_layout and config.env.resample_ris
+    systems = {
+        name: SystemConfig.from_config(scenarios.with_overrides(config, overrides).env)
+        for name, overrides in scenarios.test_set(config).items()
+    }
+    assert len(systems) == 20 + 5
+    assert not any(system.resample_layout or system.resample_ris for system in systems.values())
+    assert len({systems[f"layout{seed}"].layout_seed for seed in range(1000, 1020)}) == 20
 
 
 def test_greedy_parts_switches_each_part_of_greedy_alone_and_together():
