@@ -1,0 +1,4 @@
+- seed=0
+- +experiment=generalize
+- algo.train_devices=[5,15]
+- env.resample_ris=True
