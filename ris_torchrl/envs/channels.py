@@ -29,7 +29,12 @@ def serving_ris_index(point: torch.Tensor, ris_positions: torch.Tensor) -> torch
 
 def serving_ris(point: torch.Tensor, ris_positions: torch.Tensor) -> torch.Tensor:
     """Position (..., 3) of the RIS nearest ``point`` (..., 3) (``ris_positions`` as in `serving_ris_index`)."""
-    index = serving_ris_index(point, ris_positions)
+    return ris_at(ris_positions, serving_ris_index(point, ris_positions))
+
+
+def ris_at(ris_positions: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+    """Position (..., 3) of RIS ``index`` (...) among ``ris_positions`` (..., R, 3), which
+    broadcasts against ``index``'s dimensions."""
     ris = ris_positions.expand(*index.shape, *ris_positions.shape[-2:])
     return ris.gather(-2, index[..., None, None].expand(*index.shape, 1, 3)).squeeze(-2)
 

@@ -351,9 +351,7 @@ class RISUAVEnv(EnvBase):
             los_scheduled = los.gather(-2, pick[..., None].expand(*shape, 1, m)).squeeze(-2)
             scale = self._ris_scale.expand(*shape, *self._ris_scale.shape[-2:])
             scale = scale.gather(-2, serving[..., None, None].expand(*shape, 1, n)).squeeze(-2)  # (..., N)
-        surfaces = self.ris_positions.expand(*shape, *self.ris_positions.shape[-2:])  # each env's RISs
-        ris = surfaces.gather(-2, serving[..., None, None].expand(*shape, 1, 3)).squeeze(-2)
-        h_ur = channels.uav_ris_channel(uav, ris, cfg)  # (..., M)
+        h_ur = channels.uav_ris_channel(uav, channels.ris_at(self.ris_positions, serving), cfg)  # (..., M)
 
         h_rd = los_scheduled + scale.gather(-1, pick) * channels.complex_normal((*shape, m), gen, dev)
         cascade = h_rd * h_ur  # c_m = h_RD[m] h_UR[m] of the scheduled device (Eq. 7), (..., M)
