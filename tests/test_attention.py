@@ -127,7 +127,8 @@ def test_the_values_tokens_of_a_collected_batch_are_those_of_its_states(action, 
     """The collection policy writes the value's device tokens of the states it acts on, and
     `estimate_advantages` those of the next states (the following step's within an episode):
     both equal the tokens computed afresh from each state, also where an episode ends inside
-    the batch and the next row starts from a reset."""
+    the batch and the next row starts from a reset. Equal up to float32 rounding: the same
+    state in another batch shape can round 1 ulp apart (vectorised and scalar float kernels)."""
     config = algo(f"algo.action={action}", "algo.obs_norm=true")
     env = RISUAVEnv(
         SystemConfig(n_devices=N, n_slots=6, resample_layout=True, resample_ris=True), batch_size=(3,), seed=0
@@ -139,4 +140,4 @@ def test_the_values_tokens_of_a_collected_batch_are_those_of_its_states(action, 
     estimate_advantages(parts, batch)
     afresh = Tokens(env, out_key="fresh")
     for states in (batch, batch["next"]):
-        torch.testing.assert_close(states["value_tokens"], afresh(states.clone())["fresh"], rtol=0.0, atol=0.0)
+        torch.testing.assert_close(states["value_tokens"], afresh(states.clone())["fresh"], rtol=1e-6, atol=0.0)
