@@ -48,9 +48,18 @@ class RunState:
 
         returned = self.returned(current)
         selection = {"val_return": self.selected_return, "generation": self.selected_generation}
-        save_atomic({**method_state, "generation": generation, "history": self.history,
-                     "best_actor": returned["actor"].to_dict(), "best_critic": returned["critic"].to_dict(),
-                     "selection": selection, "global_rng": GlobalRNGState().state_dict()}, file)  # fmt: skip
+        save_atomic(
+            {
+                **method_state,
+                "generation": generation,
+                "history": self.history,
+                "best_actor": returned["actor"].to_dict(),
+                "best_critic": returned["critic"].to_dict(),
+                "selection": selection,
+                "global_rng": GlobalRNGState().state_dict(),
+            },
+            file,
+        )
 
     @classmethod
     def from_checkpoint(cls, state: dict) -> RunState:

@@ -76,9 +76,9 @@ def eval_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def ris_eval() -> None:
-    """``ris-eval``: its arguments parsed first (``--help`` without torch), then `ris_torchrl.train.eval_main`."""
-    eval_parser().parse_args()
-    from .train import eval_main
+def ris_eval(argv: list[str] | None = None) -> None:
+    """``ris-eval``: its arguments parsed once (``--help`` without torch), then `ris_torchrl.trained.main`."""
+    args = eval_parser().parse_args(argv)
+    from .trained import main
 
-    eval_main()
+    main(args)

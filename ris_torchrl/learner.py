@@ -1,7 +1,7 @@
 """The one learning step of the off-policy learners (P-DQN, MP-DQN, P-DDPG, DQN): store
 transitions, then gradient steps of a TorchRL loss from a replay buffer (Eqs. 31-37).
 ``ris-train``, the tutorials, the tests and the benchmarks all learn through `Learner`; hybrid
-PPO's step is `ris_torchrl.loops.onpolicy.ppo_update`."""
+PPO's step is `ris_torchrl.hppo.ppo_update`."""
 
 from __future__ import annotations
 
@@ -17,26 +17,6 @@ from .replay import buffer_state_dict, load_buffer_state_dict
 
 # TorchRL's DQNLoss names its value loss "loss"; the hybrid losses "loss_value" and "loss_actor".
 VALUE_LOSS_NAMES = ("loss_value", "loss")
-
-
-class PolyakUpdate(SoftUpdate):
-    """TorchRL's ``SoftUpdate`` (Eqs. 36-37: theta' <- tau theta + (1 - tau) theta'), every
-    target moved by one ``torch._foreach_lerp_`` call instead of one call per tensor."""
-
-    def step(self) -> None:
-        if not self.initialized:
-            raise RuntimeError("PolyakUpdate must be initialized (init_()) before step()")
-        for name in self._target_names:  # TorchRL's bookkeeping of the target parameters
-            getattr(self.loss_module, name)
-        sources, targets = [], []
-        for key, params in self._sources.items():  # per network: a TensorDict of its parameters
-            target = self._targets.get(f"target_{key}")
-            for name in params.keys(True, True):
-                if target[name].requires_grad:
-                    raise RuntimeError("the target parameter is part of a graph.")
-                sources.append(params[name].data)
-                targets.append(target[name].data)
-        torch._foreach_lerp_(targets, sources, 1 - self.eps)
 
 
 class Learner:
@@ -85,7 +65,7 @@ class Learner:
         self.loss, self.optimizers, self.buffer, self.grad_clip = loss, list(optimizers), buffer, grad_clip
         # the n-step sums discount as the loss's value estimator does
         self.multi_step = MultiStep(float(loss.value_estimator.gamma), n_steps) if n_steps > 1 else None
-        self.target_updater = PolyakUpdate(loss, tau=tau)
+        self.target_updater = SoftUpdate(loss, tau=tau)  # TorchRL's: one lerp_ per network's TensorDict
         self.prioritized = isinstance(buffer.sampler, PrioritizedSampler)
         self.beta_schedule = None
         if self.prioritized and beta_steps is not None:

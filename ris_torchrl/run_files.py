@@ -80,3 +80,12 @@ def write_metrics(run_dir: Path, history: list[dict]) -> None:
     writer.writeheader()
     writer.writerows(history)
     checkpoint.write_text_atomic(run_dir / "metrics.csv", text.getvalue())
+
+
+def standing(summary: dict, run_dir: Path) -> str:
+    """A run's evaluation beside the reference levels of its scenario (references.json), one line each."""
+    levels = read_levels(run_dir)
+    lines = [f"{'':<10} {'AoI':>8} {'energy per slot (J)':>20} {'return':>10}"]
+    for name, values in {"this run": summary, **{conf.method_label(k): v for k, v in levels.items()}}.items():
+        lines.append(f"{name:<10} {values['aoi']:>8.2f} {values['energy_per_slot']:>20.1f} {values['return']:>10.1f}")
+    return "\n".join(lines)

@@ -17,13 +17,12 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from . import checkpoint, conf
+from . import checkpoint
+from .conf import SCENARIO_NAMES, SCENARIOS
 from .envs import SystemConfig
 from .evaluation import evaluate
 
 EVAL_SETTINGS = ("trainer.eval_seed", "trainer.eval_episodes")  # besides env.* and scenario=
-SCENARIOS = Path(conf.__file__).parent / "scenario"
-SCENARIO_NAMES = sorted(path.stem for path in SCENARIOS.glob("*.yaml"))  # the files of conf/scenario
 TEST_NAME = "test.json"  # a run's results on its experiment's test set
 TESTED = ("aoi", "energy_per_slot", "return")
 # a test scenario is one fixed layout, devices and RISs, whatever the run trained on

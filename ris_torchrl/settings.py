@@ -1,67 +1,38 @@
-"""Validation of ``ris-train``'s settings before a run starts: a bad value raises one
-``ValueError`` naming the key, the value and the allowed range. Each config group's settings are
-a dataclass of typed fields with their ranges (`ris_torchrl.rules.setting`): the top-level keys,
-``test.*`` and ``trainer.*`` here, each method's ``algo.*`` beside its code (its class's
-``settings``, and ``check_config`` for checks across settings); the model's ``env.*`` fields are
-`SystemConfig`'s. The trainer's and the methods' dataclasses are also the schemas of their YAMLs
-(Hydra's ConfigStore, `ris_torchrl.conf.register_configs`), so a value of the wrong type fails
-when the config is composed."""
+"""Validation of ``ris-train``'s settings before a run starts, and the typed settings a method
+receives. A bad value raises one ``ValueError`` naming the key, the value and the allowed range:
+the top-level keys, ``test.*`` and ``trainer.*`` by the dataclasses of `ris_torchrl.schemas`, each
+method's ``algo.*`` by its class's ``settings`` (and ``check_config`` for checks across settings);
+the model's ``env.*`` fields are `SystemConfig`'s. The same dataclasses are the schemas of the
+package's YAMLs (Hydra's ConfigStore, `ris_torchrl.train.register_configs`), so a value of the
+wrong type fails when the config is composed; a method's settings of its own are typed by
+`typed` when its run starts."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import dataclasses
 
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from .envs.config import SystemConfig
-from .method import method_class
-from .rules import BOOLEAN, SEED, Rule, absent_settings, check, integer, names, nullable, number, rules_of, setting
-from .scenarios import SCENARIO_NAMES
-
-REFERENCE_METHODS = ("greedy", "random", "fixed")  # heuristics quick enough to evaluate at every run's end
+from .method import learns, method_class
+from .rules import Rule, absent_settings, check, rules_of
+from .schemas import HeldOutSettings, MethodSettings, TopSettings, TrainerSettings
 
 
-@dataclass
-class TrainerSettings:
-    """``trainer.*``: the budget and the protocol of a run (``conf/trainer/*.yaml``)."""
-
-    generations: int = setting(integer(1))
-    envs: int = setting(integer(1, 65536))
-    updates_per_generation: int = setting(integer(0))
-    batch_size: int = setting(integer(1))
-    replay_capacity: int = setting(integer(1))
-    learning_starts: int = setting(integer(0))
-    explore_fraction: float = setting(number(0, 1))
-    exploring_starts: bool = setting(BOOLEAN)
-    eval_every: int = setting(integer(1))
-    eval_episodes: int = setting(integer(1, 65536))
-    eval_seed: int = setting(SEED)
-    validation_seed: int = setting(SEED)
-    checkpoint_every: int = setting(integer(1))
-    progress: bool = setting(BOOLEAN)
-    references: list[str] = setting(names(*REFERENCE_METHODS))
+def method_settings(cls: type) -> type[MethodSettings]:
+    """The ``algo.*`` dataclass of a method class (`MethodSettings` for a policy class that declares none)."""
+    return getattr(cls, "settings", MethodSettings)
 
 
-@dataclass
-class TopSettings:
-    """The top-level keys with a range (``conf/config.yaml``)."""
-
-    seed: int = setting(SEED)
-    threads: int | None = setting(nullable(integer(1, 1024)))
-
-
-@dataclass
-class HeldOutSettings:
-    """``test.*``: an experiment's held-out test set (`ris_torchrl.scenarios.test_set`)."""
-
-    layouts: int = setting(integer(0, 10**4))
-    first_layout: int = setting(SEED)
-    scenarios: list[str] = setting(names(*SCENARIO_NAMES))
+def trainer_settings(cls: type) -> type[TrainerSettings]:
+    """The ``trainer.*`` dataclass of a method class (`TrainerSettings` for a policy that does not learn)."""
+    return getattr(cls, "trainer_settings", TrainerSettings)
 
 
 def check_settings(cfg: DictConfig) -> None:
     """Raise ``ValueError`` for the first setting outside its allowed range: the top-level and
-    ``test.*`` keys, then ``trainer.*``, then the method's ``algo.*`` keys and its own checks."""
+    ``test.*`` keys, then the ``trainer.*`` keys the method reads, then its ``algo.*`` keys and
+    its own checks."""
 
     def check_all(prefix: str, settings: type) -> None:
         for key, rule in rules_of(settings).items():
@@ -74,12 +45,25 @@ def check_settings(cfg: DictConfig) -> None:
     check_all("", TopSettings)
     if cfg.get("test"):
         check_all("test.", HeldOutSettings)
-    check_all("trainer.", TrainerSettings)
     cls = method_class(cfg.algo)
-    if hasattr(cls, "settings"):
-        check_all("algo.", cls.settings)
-    if hasattr(cls, "check_config"):
+    check_all("trainer.", trainer_settings(cls))
+    check_all("algo.", method_settings(cls))
+    if learns(cls):
         cls.check_config(cfg)
+
+
+def typed(settings: type, node: DictConfig, prefix: str, *, strict: bool = True):
+    """The dataclass ``settings`` filled from the config ``node`` (``prefix``: its key, for the
+    error): every field from the node, and (``strict``) no key of the node outside the fields;
+    ``ValueError`` (one line) naming the first key that is missing or unknown."""
+    fields = [field.name for field in dataclasses.fields(settings)]
+    values = OmegaConf.to_container(node, resolve=True)
+    missing = [name for name in fields if name not in values]
+    unknown = [key for key in values if key not in fields] if strict else []
+    if missing or unknown:
+        key, what = (missing[0], "is missing") if missing else (unknown[0], "is not a setting")
+        raise ValueError(f"{prefix}.{key} {what}: allowed the fields of {settings.__name__} ({', '.join(fields)})")
+    return settings(**{name: values[name] for name in fields})
 
 
 def with_settings_added_since(cfg: DictConfig) -> DictConfig:
@@ -87,8 +71,7 @@ def with_settings_added_since(cfg: DictConfig) -> DictConfig:
     as, so that older runs stay evaluable, resumable and continuable in their sweep: the
     method's ``setting(absent=...)`` values, and every `SystemConfig` field at its default (a
     model switch is added with its default as the behaviour before it existed)."""
-    cls = method_class(cfg.algo)
-    added = absent_settings(cls.settings) if hasattr(cls, "settings") else {}
+    added = absent_settings(method_settings(method_class(cfg.algo)))
     with open_dict(cfg.algo):
         for key, value in added.items():
             if key not in cfg.algo:

@@ -1,5 +1,5 @@
-"""``ris-train`` and ``ris-eval``: train one method on the RIS-UAV system from its config (the loop
-named by ``algo.method``, inside a run harness), and evaluate a trained policy on any scenario.
+"""``ris-train``: train one method on the RIS-UAV system from its config (the class named by
+``algo.method``, inside the run harness), or evaluate a method that does not learn.
 
     ris-train algo=ipdqn                 # the paper's AO-IPDQN
     ris-train algo=pdqn trainer=smoke    # the whole pipeline in seconds
@@ -18,32 +18,59 @@ from pathlib import Path
 import hydra
 import matplotlib
 import torch
+from hydra.core.config_store import ConfigStore
 from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf, open_dict
-from tensordict import TensorDict
 
 from . import checkpoint, conf
-from .cli import eval_parser
-from .envs import RISUAVEnv, SystemConfig
-from .evaluation import evaluate
+from .envs import SystemConfig
 from .harness import TrainingDiverged, TrainingRun
+from .hppo import HybridPPOSettings
+from .loops.offpolicy_settings import OffPolicySettings
 from .method import learns, method_class
-from .run_files import REPORTED, SUMMARY_NAME, finish, read_levels, reference_levels
-from .scenarios import with_overrides
-from .settings import check_settings, with_settings_added_since
+from .policies.heuristics import GreedySettings
+from .policies.rollout import RolloutSettings
+from .run_files import SUMMARY_NAME, standing
+from .schemas import MethodSettings, ReplayTrainerSettings
+from .settings import trainer_settings, typed, with_settings_added_since
 
-conf.register_configs()
+# the schema group's dataclasses by name (conf.SCHEMAS, the names ris-train --help lists)
+SCHEMA_CLASSES = {
+    "greedy": GreedySettings,
+    "method": MethodSettings,
+    "offpolicy": OffPolicySettings,
+    "ppo": HybridPPOSettings,
+    "rollout": RolloutSettings,
+    "trainer": ReplayTrainerSettings,
+}
+
+
+def register_configs() -> None:
+    """Register ``env: system`` (the `SystemConfig` dataclass) and the schema group (`SCHEMA_CLASSES`)
+    in Hydra's ConfigStore, and the resolver of the help's methods (``conf.METHODS_RESOLVER``)."""
+    store = ConfigStore.instance()
+    group, name = conf.SYSTEM_SCHEMA
+    store.store(group=group, name=name, node=SystemConfig)
+    for name, node in SCHEMA_CLASSES.items():
+        store.store(group="schema", name=name, node=node)
+    OmegaConf.register_new_resolver(conf.METHODS_RESOLVER, conf.method_lines, replace=True)
+
+
+register_configs()
 
 
 def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     """Train (or, for a method that does not learn, evaluate) ``cfg.algo`` and write the run
-    directory; returns the summary. The method is the class ``algo.method`` names."""
+    directory; returns the summary. The method is the class ``algo.method`` names, built from its
+    typed settings."""
     run = TrainingRun(cfg, run_dir)
     cls = method_class(cfg.algo)
-    if learns(cls):
-        return run.train(cls(run))
-    return run.evaluate_only(cls.from_config(cfg.algo, cfg.seed))
+    if not learns(cls):
+        return run.evaluate_only(cls.from_config(cfg.algo, cfg.seed))
+    algo = typed(cls.settings, cfg.algo, "algo")
+    trainer = typed(trainer_settings(cls), cfg.trainer, "trainer", strict=False)
+    return run.train(cls(algo, trainer, run.system, cfg.seed, cfg.device))
 
 
 def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:
@@ -158,15 +185,6 @@ def main(cfg: DictConfig) -> None:
     print(f"run directory: {run_dir}")
 
 
-def standing(summary: dict, run_dir: Path) -> str:
-    """The run's evaluation beside the reference levels of its scenario (references.json), one line each."""
-    levels = read_levels(run_dir)
-    lines = [f"{'':<10} {'AoI':>8} {'energy per slot (J)':>20} {'return':>10}"]
-    for name, values in {"this run": summary, **{conf.method_label(k): v for k, v in levels.items()}}.items():
-        lines.append(f"{name:<10} {values['aoi']:>8.2f} {values['energy_per_slot']:>20.1f} {values['return']:>10.1f}")
-    return "\n".join(lines)
-
-
 def cli() -> None:
     """The ``ris-train`` command: `main`, with exit code 2 also when Hydra cannot compose the
     configuration (an unknown key, a value of the wrong type; Hydra's message says which)."""
@@ -176,64 +194,6 @@ def cli() -> None:
         if stop.code == 1 and not TASK["started"]:
             sys.exit(EXIT_BAD_INPUT)
         raise
-
-
-def check_runs_on(cfg: DictConfig, trained: DictConfig) -> None:
-    """``ValueError`` (one line) where a policy cannot run on ``cfg``'s scenario: networks over
-    the flat observation have input and output sizes fixed by the device count they were trained with."""
-    algo = trained.algo
-    cls = method_class(algo)
-    any_count = getattr(cls, "runs_on_any_device_count", lambda algo: False)(algo)
-    if cfg.env.n_devices != trained.env.n_devices and not any_count:
-        raise ValueError(
-            f"env.n_devices={cfg.env.n_devices} is invalid for this {algo.name} policy: allowed "
-            f"{trained.env.n_devices} (its networks' sizes are fixed by the device count it was trained with; "
-            "algo.network=attention runs on any)"
-        )
-
-
-def trained_policy(state: dict, cfg: DictConfig):
-    """``env -> policy``: the deterministic policy a run returned (its checkpoint ``state``, its
-    config ``cfg``), built for each env it is given."""
-    system = SystemConfig.from_config(cfg.env)
-    make_policy = method_class(cfg.algo).policy_factory(cfg.algo, RISUAVEnv(system, batch_size=(1,)))
-    return make_policy({name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")})
-
-
-def eval_main(argv: list[str] | None = None) -> None:
-    """``ris-eval <run dir or checkpoint> [key=value ...]``: evaluate a trained policy with the
-    run's protocol, on its own scenario or on another one, beside Greedy and Random on that scenario."""
-    args = eval_parser().parse_args(argv)
-    matplotlib.use("Agg")  # files only, no display
-    try:
-        state = checkpoint.load(args.path)
-        run_dir = checkpoint.find_checkpoint(args.path).parent
-        trained = with_settings_added_since(checkpoint.load_config(run_dir))
-        cfg = with_overrides(trained, args.overrides)
-        if args.episodes is not None:
-            cfg.trainer.eval_episodes = args.episodes
-        check_settings(cfg)
-        system = SystemConfig.from_config(cfg.env)
-        check_runs_on(cfg, trained)
-        policy = trained_policy(state, cfg)
-        policy(RISUAVEnv(system, batch_size=(1,)))  # the checkpoint's parameters fit the networks
-    except ValueError as error:
-        print(f"error: {error}", file=sys.stderr)
-        sys.exit(EXIT_BAD_INPUT)
-    algo, trainer = cfg.algo, cfg.trainer
-    summary, rollout, eval_env = evaluate(policy, system, trainer.eval_episodes, trainer.eval_seed)
-    # the references' levels on these episodes: the run's own, or computed anew for other ones
-    same_episodes = not args.overrides and args.episodes is None
-    levels = read_levels(run_dir) if same_episodes else reference_levels(cfg)
-    if args.overrides:  # another scenario: the training curve is not this scenario's
-        out = args.out or run_dir / "eval" / ",".join(args.overrides).replace("/", "_")
-        history = [{"generation": 0, **{f"eval_{k}": summary[k] for k in REPORTED}}]
-    else:
-        out, history = args.out or run_dir / "eval", state["history"]
-    summary = finish(out, algo.name, summary, rollout, eval_env, history, levels)
-    print(json.dumps({k: summary[k] for k in ("algo", "aoi", "energy_per_slot", "upload_rate", "return")}, indent=2))
-    print(standing(summary, out))
-    print(f"evaluation directory: {out}")
 
 
 if __name__ == "__main__":

@@ -9,8 +9,9 @@ import torch
 from hydra import compose, initialize_config_module
 from tensordict import TensorDict
 
-from ris_torchrl import RISUAVEnv, SystemConfig, conf
-from ris_torchrl.loops.onpolicy import build_hppo, estimate_advantages, policy_factory
+import ris_torchrl.train
+from ris_torchrl import RISUAVEnv, SystemConfig
+from ris_torchrl.hppo import build_hppo, estimate_advantages, policy_factory
 from ris_torchrl.modules.attention import (
     DeviceHybridNet,
     PointerLogits,
@@ -22,7 +23,7 @@ from ris_torchrl.modules.attention import (
 from ris_torchrl.policies import GreedyCandidates
 
 N = 6
-conf.register_configs()
+ris_torchrl.train.register_configs()
 
 
 def algo(*overrides: str):

@@ -19,10 +19,12 @@ from omegaconf.errors import OmegaConfBaseException
 import ris_torchrl.train as ris_train
 from ris_torchrl import RISUAVEnv, SystemConfig
 from ris_torchrl.checkpoint import RunFileError, load, load_config, locked
+from ris_torchrl.cli import ris_eval
 from ris_torchrl.loops import OffPolicyMethod
 from ris_torchrl.report import report
 from ris_torchrl.rules import rules_of
-from ris_torchrl.settings import TrainerSettings
+from ris_torchrl.schemas import ReplayTrainerSettings
+from ris_torchrl.settings import check_settings
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 FIELDS = [field.name for field in dataclasses.fields(SystemConfig)]
@@ -33,7 +35,7 @@ def compose_and_check(*overrides: str):
     """What ris-train does before anything runs: compose, check the settings, build the model."""
     with initialize_config_module("ris_torchrl.conf", version_base=None):
         cfg = compose("config", overrides=list(overrides))
-    ris_train.check_settings(cfg)
+    check_settings(cfg)
     return cfg, SystemConfig.from_config(cfg.env)
 
 
@@ -47,7 +49,7 @@ def one_line_naming(error: BaseException, key: str) -> bool:
     st.sampled_from(
         [f"env.{name}" for name in FIELDS]
         + [f"algo.{k}" for k in rules_of(OffPolicyMethod.settings)]
-        + [f"trainer.{k}" for k in rules_of(TrainerSettings)]
+        + [f"trainer.{k}" for k in rules_of(ReplayTrainerSettings)]
     ),
     st.sampled_from(BAD),
 )
@@ -162,7 +164,7 @@ def test_ris_eval_on_a_broken_run_exits_2_with_one_line(finished, tmp_path, caps
     (broken / "config.yaml").write_text((finished / "config.yaml").read_text())
     (broken / "checkpoint.pt").write_bytes(b"not a checkpoint")
     with pytest.raises(SystemExit) as stop:
-        ris_train.eval_main([str(broken)])
+        ris_eval([str(broken)])
     assert stop.value.code == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error: ") and "checkpoint.pt" in err and "\n" not in err

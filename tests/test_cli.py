@@ -302,12 +302,12 @@ def test_every_algo_writes_its_run_directory(runs, algo):
     else:  # the last row's evaluation is the final one
         assert number(rows[-1]["eval_aoi"]) == pytest.approx(summary["aoi"], rel=1e-9)
     if learner:
-        assert "best_fitness" in header and "mean_fitness" in header
+        assert "train_return_max" in header and "train_return_mean" in header
         generations = list(range(1, GENERATIONS + 1))
         assert [int(row["generation"]) for row in rows] == generations
-        fitness = [number(row["best_fitness"]) for row in rows]
+        fitness = [number(row["train_return_max"]) for row in rows]
         assert all(math.isfinite(f) for f in fitness)
-        assert all(number(row["best_fitness"]) >= number(row["mean_fitness"]) for row in rows)
+        assert all(number(row["train_return_max"]) >= number(row["train_return_mean"]) for row in rows)
         # evaluations every trainer.eval_every generations and after the last one
         assert [row["eval_aoi"] != "" for row in rows] == [g % EVAL_EVERY == 0 or g == GENERATIONS for g in generations]
     else:
@@ -324,7 +324,7 @@ def test_every_algo_writes_its_run_directory(runs, algo):
         assert networks and all(torch.is_tensor(v) for v in networks.values())
         assert all(torch.isfinite(v).all() for v in networks.values() if v.is_floating_point())
         assert state["agent"]["learner"]["buffer"]["_storage"]
-        assert state["history"][-1]["best_fitness"] == pytest.approx(number(rows[-1]["best_fitness"]), rel=1e-12)
+        assert state["history"][-1]["train_return_max"] == pytest.approx(number(rows[-1]["train_return_max"]), rel=1e-12)
         if algo in POPULATION:
             assert cfg.algo.population >= 2
             assert state["collector"]["generation"] == GENERATIONS
@@ -443,5 +443,5 @@ def test_tensorboard_logger(runs):
 
     accumulator = EventAccumulator(str(events[0].parent))
     accumulator.Reload()
-    assert "best_fitness" in accumulator.Tags()["scalars"]
-    assert [event.step for event in accumulator.Scalars("best_fitness")] == list(range(1, GENERATIONS + 1))
+    assert "train_return_max" in accumulator.Tags()["scalars"]
+    assert [event.step for event in accumulator.Scalars("train_return_max")] == list(range(1, GENERATIONS + 1))

@@ -11,6 +11,7 @@ import pytest
 from hydra import compose, initialize_config_module
 
 import ris_torchrl.train as ris_train
+from ris_torchrl.cli import ris_eval
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 pytestmark = pytest.mark.e2e  # trains two smoke runs (about 20 s)
@@ -34,7 +35,7 @@ def trained(tmp_path_factory):
 
 
 def evaluate(run_dir, *overrides: str):
-    ris_train.eval_main([str(run_dir), *overrides])
+    ris_eval([str(run_dir), *overrides])
 
 
 @pytest.mark.parametrize(

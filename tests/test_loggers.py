@@ -3,7 +3,7 @@
 import pytest
 from omegaconf import OmegaConf
 
-from ris_torchrl.harness import make_logger
+from ris_torchrl.run_directory import make_logger
 
 
 def config(backend, **settings):

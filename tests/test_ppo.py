@@ -20,8 +20,7 @@ import ris_torchrl.train as ris_train
 from hybrid_tasks import HybridBandit, ToyHybridGym
 from ris_torchrl import RISUAVEnv, SystemConfig, checkpoint
 from ris_torchrl.envs import HybridGymEnv
-from ris_torchrl.loops import build_hppo, estimate_advantages
-from ris_torchrl.loops.onpolicy import policy_factory, update_input_norms
+from ris_torchrl.hppo import build_hppo, estimate_advantages, policy_factory, update_input_norms
 from ris_torchrl.modules.layout import HybridActionLayout
 from ris_torchrl.modules.ppo import LOG_PROB_KEYS, MIN_INPUT_SCALE, RunningInputNorm, input_norms
 

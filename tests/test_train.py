@@ -13,8 +13,11 @@ from tensordict import TensorDict
 
 import ris_torchrl.train as ris_train
 from ris_torchrl.checkpoint import load
+from ris_torchrl.envs import RISUAVEnv
 from ris_torchrl.harness import TrainingRun
+from ris_torchrl.method import LearningMethod
 from ris_torchrl.modules.ppo import candidate_action
+from ris_torchrl.run_files import standing
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 
@@ -89,7 +92,7 @@ def test_a_run_shows_greedy_and_random_on_its_plot_and_printout(tmp_path, monkey
         assert levels[name] == pytest.approx({k: alone[k] for k in ("aoi", "energy_per_slot", "upload_rate", "return")})
     assert drawn["evaluation average AoI"] == pytest.approx([levels["greedy"]["aoi"], levels["random"]["aoi"]])
     assert drawn["evaluation return"] == pytest.approx([levels["greedy"]["return"], levels["random"]["return"]])
-    printed = ris_train.standing(summary, tmp_path / "pdqn").splitlines()
+    printed = standing(summary, tmp_path / "pdqn").splitlines()
     assert [line.split()[0] for line in printed[1:]] == ["this", "Greedy", "Random"]
     assert f"{levels['greedy']['return']:.1f}" in printed[2] and f"{summary['aoi']:.2f}" in printed[1]
     assert (
@@ -98,16 +101,22 @@ def test_a_run_shows_greedy_and_random_on_its_plot_and_printout(tmp_path, monkey
     )
 
 
-class CandidateSearch:
+class CandidateSearch(LearningMethod):
     """A method outside the package: Greedy's candidate ``index`` at every slot, the index
     moved by one each generation (no gradient), as a `ris_torchrl.method.LearningMethod`."""
 
-    def __init__(self, run):
+    def __init__(self, algo, trainer, system, seed, device="cpu"):
+        super().__init__(algo, trainer, system, seed, device)
         self.index = torch.zeros(())
+        self.env = RISUAVEnv(system, batch_size=(2,), seed=seed)
 
-    def train_generation(self, generation):
+    def collect(self):
+        with torch.no_grad():
+            return self.env.rollout(self.system.n_slots, self.make_policy(self.current())(self.env))
+
+    def update(self, batch):
         self.index = (self.index + 1) % 3
-        return {"generation": generation, "rollout_s": 0.0, "update_s": 0.0, "index": self.index.item()}, {}
+        return {"index": self.index.item()}
 
     def current(self):
         return {"actor": TensorDict({"index": self.index.clone()}), "critic": TensorDict({})}
@@ -139,17 +148,14 @@ class CandidateSearch:
     def parameters(self):
         return [self.index]
 
-    def progress(self, row):
-        return {"index": str(row["index"])}
-
 
 def test_the_harness_runs_a_method_from_outside_the_package(tmp_path):
     """`TrainingRun.train` runs any `LearningMethod`: evaluations, the selection of the returned
     policy on validation, the checkpoint and the run's files."""
     cfg = config("algo=hppo_candidates", "trainer.generations=3", "trainer.eval_every=1")
     run = TrainingRun(cfg, tmp_path)
-    summary = run.train(CandidateSearch(run))
-    rows = [row for row in run.state.history if "val_return" in row]
+    summary = run.train(CandidateSearch(None, run.trainer, run.system, cfg.seed))
+    rows = [row for row in run.directory.state.history if "val_return" in row]
     best = max(rows, key=lambda row: row["val_return"])
     assert [row["index"] for row in rows] == [1.0, 2.0, 0.0]
     assert summary["selected_generation"] == best["generation"]

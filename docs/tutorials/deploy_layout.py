@@ -26,7 +26,7 @@ from pathlib import Path
 from ris_torchrl import checkpoint
 from ris_torchrl.envs import SystemConfig
 from ris_torchrl.evaluation import evaluate
-from ris_torchrl.train import trained_policy
+from ris_torchrl.trained import trained_policy
 
 # your devices: 12 positions (x, y) in m in the 400 m x 400 m area
 LAYOUT = [[40.0, 60.0], [90.0, 330.0], [150.0, 180.0], [210.0, 380.0], [260.0, 40.0], [300.0, 250.0],
@@ -40,7 +40,7 @@ QUICK = [
     "test.scenarios=[]",
 ]
 RIS_TRAIN = [sys.executable, "-m", "ris_torchrl.train"]
-RIS_EVAL = [sys.executable, "-c", "from ris_torchrl.train import eval_main; eval_main()"]
+RIS_EVAL = [sys.executable, "-c", "from ris_torchrl.cli import ris_eval; ris_eval()"]
 
 
 def main(out: str | Path | None = None, *, quick: bool = False) -> dict:

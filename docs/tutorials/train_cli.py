@@ -85,8 +85,8 @@ def main(
     )
     for row in rows:
         print(
-            f"{row['generation']:4.0f} {row['frames']:7.0f} {row['best_fitness']:9.1f} "
-            f"{row['mean_fitness']:9.1f} {row['train_aoi']:6.2f} {row['train_energy']:7.1f} "
+            f"{row['generation']:4.0f} {row['frames']:7.0f} {row['train_return_max']:9.1f} "
+            f"{row['train_return_mean']:9.1f} {row['train_aoi']:6.2f} {row['train_energy']:7.1f} "
             f"{row['epsilon']:5.2f} {row['loss_value']:10.4f} {row['eval_aoi']:8.2f}"
         )
     summary = json.loads((run_dir / "summary.json").read_text())
@@ -97,8 +97,8 @@ def main(
 
     # --- 3. a plot of your own, and the run's plots ---------------------------------------------
     figure, axis = plt.subplots(figsize=(5, 3))
-    axis.plot([r["generation"] for r in rows], [r["best_fitness"] for r in rows], label="best individual")
-    axis.plot([r["generation"] for r in rows], [r["mean_fitness"] for r in rows], label="population mean")
+    axis.plot([r["generation"] for r in rows], [r["train_return_max"] for r in rows], label="best individual")
+    axis.plot([r["generation"] for r in rows], [r["train_return_mean"] for r in rows], label="population mean")
     axis.set_xlabel("generation")
     axis.set_ylabel("episode return (fitness)")
     axis.legend()

@@ -1,6 +1,8 @@
-"""The Hydra configs of ``ris-train``: the YAML groups in this package, the structured ``env``
-config (every `SystemConfig` field, typed and validated) and the ``schema`` group (the trainer's
-and the methods' settings dataclasses, typed, each YAML naming its own)."""
+"""The Hydra configs of ``ris-train``: the YAML groups in this package, and the names of its
+structured configs: the ``env`` config (every `SystemConfig` field, typed and validated) and the
+``schema`` group (the trainer's and the methods' settings dataclasses, each YAML naming its own),
+registered where ``ris-train`` starts (`ris_torchrl.train.register_configs`). Files only: this
+package imports no code of ris-torchrl's."""
 
 from pathlib import Path
 
@@ -11,6 +13,8 @@ SYSTEM_SCHEMA = ("env", "system")
 # the schemas of the YAML groups (group "schema"): the settings dataclasses, their fields typed
 # and with their ranges; a YAML names its schema in its defaults list (``/schema/<name>@<package>``)
 SCHEMAS = ("greedy", "method", "offpolicy", "ppo", "rollout", "trainer")
+SCENARIOS = Path(__file__).parent / "scenario"
+SCENARIO_NAMES = sorted(path.stem for path in SCENARIOS.glob("*.yaml"))  # the files of conf/scenario
 
 
 METHODS_RESOLVER = "ris_methods"  # ${ris_methods:} in the help template: the methods' lines (`method_lines`)
@@ -25,29 +29,6 @@ def method_lines() -> str:
         about = next((line[1:].strip() for line in comments if not line.startswith("# @package")), "")
         lines.append(f"  {file.stem:<16} {about}\n")
     return "".join(lines)
-
-
-def register_configs() -> None:
-    """Register ``env: system`` (the `SystemConfig` dataclass) and the `SCHEMAS` in Hydra's
-    ConfigStore, and the resolver of the help's methods (`METHODS_RESOLVER`)."""
-    from hydra.core.config_store import ConfigStore
-
-    from ..envs import SystemConfig
-    from ..loops.offpolicy import OffPolicySettings
-    from ..loops.onpolicy import HybridPPOSettings
-    from ..method import MethodSettings
-    from ..policies.heuristics import GreedySettings
-    from ..policies.rollout import RolloutSettings
-    from ..settings import TrainerSettings
-
-    store = ConfigStore.instance()
-    group, name = SYSTEM_SCHEMA
-    store.store(group=group, name=name, node=SystemConfig)
-    nodes = {"greedy": GreedySettings, "method": MethodSettings, "offpolicy": OffPolicySettings,
-             "ppo": HybridPPOSettings, "rollout": RolloutSettings, "trainer": TrainerSettings}  # fmt: skip
-    for name, node in nodes.items():
-        store.store(group="schema", name=name, node=node)
-    OmegaConf.register_new_resolver(METHODS_RESOLVER, method_lines, replace=True)
 
 
 def preset(name: str) -> DictConfig:

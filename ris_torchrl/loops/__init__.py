@@ -1,14 +1,9 @@
-"""The learning methods of ``ris-train``, one per family of learners, each a
-`ris_torchrl.method.LearningMethod` run by `ris_torchrl.harness.TrainingRun.train` and named by
-its YAML's ``algo.method``: the generational off-policy learners of the paper and hybrid PPO."""
+"""The learning methods of ``ris-train`` by the names their YAMLs give in ``algo.method``
+(``ris_torchrl.loops.OffPolicyMethod``, ``ris_torchrl.loops.HybridPPOMethod``; the names every
+written run's config.yaml holds): the generational off-policy learners of the paper and hybrid
+PPO (`ris_torchrl.hppo`), each a `ris_torchrl.method.LearningMethod`."""
 
+from ..hppo import HybridPPOMethod
 from .offpolicy import OffPolicyMethod, policy_with_params
-from .onpolicy import HybridPPOMethod, build_hppo, estimate_advantages
 
-__all__ = [
-    "HybridPPOMethod",
-    "OffPolicyMethod",
-    "build_hppo",
-    "estimate_advantages",
-    "policy_with_params",
-]
+__all__ = ["HybridPPOMethod", "OffPolicyMethod", "policy_with_params"]

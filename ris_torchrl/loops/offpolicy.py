@@ -5,35 +5,22 @@ replay buffer, then ``trainer.updates_per_generation`` updates of the critic and
 from __future__ import annotations
 
 import copy
-import time
-from dataclasses import dataclass
 
 import torch
 from omegaconf import DictConfig
+from tensordict import TensorDictBase
 from tensordict.nn import TensorDictSequential
-from torchrl.collectors import Collector
 
 from .. import checkpoint
 from ..agents import Agent, build_agent, make_population
-from ..collectors import EvolutionaryCollector, Population, actor_parameters
+from ..collectors import EvolutionaryCollector, Population, actor_parameters, episodes_collector
 from ..envs import RISUAVEnv
-from ..harness import TrainingRun
-from ..method import MethodSettings
+from ..method import LearningMethod
 from ..objectives import learning_reward
 from ..replay import make_replay_buffer
-from ..rules import (
-    BOOLEAN,
-    GAMMA,
-    GRAD_CLIP,
-    HIDDEN_SIZES,
-    REWARD_SCALE,
-    check,
-    integer,
-    nullable,
-    number,
-    one_of,
-    setting,
-)
+from ..rules import check
+from ..schemas import ReplayTrainerSettings
+from .offpolicy_settings import OffPolicySettings
 
 
 def policy_with_params(agent: Agent, params: dict):
@@ -54,13 +41,12 @@ def policy_factory(algo: DictConfig, env: RISUAVEnv):
     return lambda params: policy_with_params(agent, params)
 
 
-def build_parts(run: TrainingRun):
-    """The training env, the agent (with its replay buffer) and the collector of ``run``'s method;
-    the GA population (None without one)."""
-    cfg, system, algo, trainer = run.cfg, run.system, run.algo, run.trainer
+def build_parts(algo, trainer, system, seed: int, device):
+    """The training env, the agent (with its replay buffer) and the collector of an off-policy
+    learner; the GA population (None without one)."""
     n_envs = algo.population + 1 if algo.population else trainer.envs
     training = system.replace(random_start=True) if trainer.exploring_starts else system
-    env = RISUAVEnv(training, batch_size=(n_envs,), device=cfg.device, seed=cfg.seed)
+    env = RISUAVEnv(training, batch_size=(n_envs,), device=device, seed=seed)
     frames_per_generation = n_envs * system.n_slots
     buffer = make_replay_buffer(
         min(trainer.replay_capacity, trainer.generations * frames_per_generation),
@@ -68,7 +54,7 @@ def build_parts(run: TrainingRun):
         prioritized=algo.prioritized,
         alpha=algo.alpha,
         beta=algo.beta,
-        generator=torch.Generator().manual_seed(cfg.seed),
+        generator=torch.Generator().manual_seed(seed),
         device=env.device,
     )
     agent = build_agent(
@@ -79,71 +65,30 @@ def build_parts(run: TrainingRun):
         beta_steps=trainer.generations * trainer.updates_per_generation,
     )
     if not algo.population:
-        policy = TensorDictSequential(agent.policy, agent.exploration)
-        collector = Collector(
-            env,
-            policy,
-            frames_per_batch=frames_per_generation,
-            total_frames=-1,
-            reset_at_each_iter=True,
-            auto_register_policy_transforms=False,
-        )
-        return env, agent, collector, None
+        return env, agent, episodes_collector(env, TensorDictSequential(agent.policy, agent.exploration)), None
     individuals = Population(
         make_population(algo, env),
         mutation_rate=algo.mutation_rate,
         mutation_scale=algo.mutation_scale,
         mutation_fraction=algo.mutation_fraction,
-        seed=cfg.seed,
+        seed=seed,
         device=env.device,
     )
     collector = EvolutionaryCollector(env, agent.actor, agent.critic, individuals, exploration=agent.exploration)
     return env, agent, collector, individuals
 
 
-@dataclass
-class OffPolicySettings(MethodSettings):
-    """``algo.*`` of the off-policy learners (``conf/algo/ipdqn.yaml`` and the YAMLs over it): types and ranges."""
-
-    kind: str = setting(one_of("pdqn", "pddpg", "dqn"))
-    population: int = setting(((lambda v: v == 0 or integer(2, 4096)[0](v)), "0 (no GA) or an integer in [2, 4096]"))
-    prioritized: bool = setting(BOOLEAN)
-    multipass: bool = setting(BOOLEAN)
-    actor_lr: float = setting(number(0))
-    critic_lr: float = setting(number(0, low_open=True))
-    hidden_sizes: list[int] = setting(HIDDEN_SIZES)
-    gamma: float = setting(GAMMA)
-    n_steps: int = setting(integer(1, 1024))
-    reward_scale: float = setting(REWARD_SCALE)
-    aoi_shaping: bool = setting(BOOLEAN)
-    tau: float = setting(number(0, 1, low_open=True))
-    alpha: float = setting(number(0))
-    beta: float = setting(number(0, 1))
-    eps_init: float = setting(number(0, 1))
-    eps_end: float = setting(number(0, 1))
-    param_noise_std: float = setting(number(0))
-    explore_params: str = setting(one_of("actor", "uniform"))
-    initial_delta: float | None = setting(nullable(number(0)))
-    population_init_std: float = setting(number(0, low_open=True))
-    mutation_rate: float = setting(number(0, 1))
-    mutation_scale: float = setting(number(0))
-    mutation_fraction: float = setting(number(0, 1))
-    grad_clip: float = setting(GRAD_CLIP)
-    inverting_gradients: bool = setting(BOOLEAN)
-    actor_trains: str = setting(one_of("charge", "all"))
-    actor_blocks: str = setting(one_of("all", "taken"))
-
-
-class OffPolicyMethod:
-    """A P-DQN, P-DDPG or DQN learner (``algo.kind``), with or without a GA population, as a
-    `ris_torchrl.method.LearningMethod`: one generation is every individual (or env) playing one
-    episode, stored with the learning reward, then ``trainer.updates_per_generation`` gradient
-    steps (Eqs. 34-37) once the buffer holds ``trainer.learning_starts`` transitions."""
+class OffPolicyMethod(LearningMethod):
+    """A P-DQN, P-DDPG or DQN learner (``algo.kind``), with or without a GA population: one
+    generation is every individual (or env) playing one episode (`collect`), stored with the
+    learning reward, then ``trainer.updates_per_generation`` gradient steps (Eqs. 34-37) once the
+    buffer holds ``trainer.learning_starts`` transitions (`update`)."""
 
     settings = OffPolicySettings
+    trainer_settings = ReplayTrainerSettings
 
-    @staticmethod
-    def check_config(cfg: DictConfig) -> None:
+    @classmethod
+    def check_config(cls, cfg: DictConfig) -> None:
         """The checks across settings: a GA population needs a P-DQN critic; eps_end <= eps_init;
         the initial charging time within the slot."""
         algo, t_d = cfg.algo, cfg.env.t_d
@@ -156,18 +101,11 @@ class OffPolicyMethod:
         if algo.initial_delta is not None:
             check("algo.initial_delta", algo.initial_delta, (lambda v: v <= t_d, f"null or [0, env.t_d={t_d}]"))
 
-    @staticmethod
-    def runs_on_any_device_count(algo: DictConfig) -> bool:
-        """Never: the networks' input and output sizes are fixed by the device count."""
-        return False
-
     policy_factory = staticmethod(policy_factory)
 
-    def __init__(self, run: TrainingRun):
-        self.algo, self.trainer = run.algo, run.trainer
-        self.env, self.agent, self.collector, self.population = build_parts(run)
-        self.n_envs = self.env.batch_size[0]
-        self.frames_per_generation = self.n_envs * run.system.n_slots
+    def __init__(self, algo, trainer, system, seed: int, device="cpu"):
+        super().__init__(algo, trainer, system, seed, device)
+        self.env, self.agent, self.collector, self.population = build_parts(algo, trainer, system, seed, device)
         self.batches = None  # the collector's iterator, started by the first generation (after a resume)
 
     def current(self) -> dict:
@@ -195,42 +133,18 @@ class OffPolicyMethod:
     def parameters(self):
         return self.agent.learner.loss.parameters()
 
-    def progress(self, row: dict) -> dict[str, str]:
-        return {
-            "best": f"{row['best_fitness']:.0f}",
-            "aoi": f"{row['train_aoi']:.1f}",
-            "energy": f"{row['train_energy']:.0f}",
-        }
-
-    def train_generation(self, generation: int) -> tuple[dict, dict[str, float]]:
-        learner, exploration = self.agent.learner, self.agent.exploration
+    def collect(self) -> TensorDictBase:
+        """Every individual (or env) plays one episode."""
         if self.batches is None:
             self.batches = iter(self.collector)
-        # collect one generation: every individual (or env) plays one episode
-        tic = time.perf_counter()
-        batch = next(self.batches)
-        learner.store(batch, reward=learning_reward(batch, self.algo))
-        fitness = batch["next", "reward"].reshape(self.n_envs, -1).sum(-1)  # episode returns
-        exploration.step(self.frames_per_generation)
-        rollout_s = time.perf_counter() - tic
+        return next(self.batches)
 
-        # gradient updates of the RL actor and the critic (Eqs. 34-37)
-        tic = time.perf_counter()
+    def update(self, batch: TensorDictBase) -> dict[str, float]:
+        """Store ``batch`` with the learning reward, anneal epsilon, then the gradient updates of
+        the RL actor and the critic (Eqs. 34-37) once the buffer is full enough."""
+        learner, exploration = self.agent.learner, self.agent.exploration
+        learner.store(batch, reward=learning_reward(batch, self.algo))
+        exploration.step(batch.numel())
         ready = len(learner.buffer) >= self.trainer.learning_starts
         losses = learner.learn(self.trainer.updates_per_generation if ready else 0)
-        update_s = time.perf_counter() - tic
-
-        row = {
-            "generation": generation,
-            "frames": generation * self.frames_per_generation,
-            "best_fitness": fitness.max().item(),
-            "mean_fitness": fitness.mean().item(),
-            "train_aoi": batch["next", "aoi_mean"].mean().item(),
-            "train_energy": batch["next", "uav_energy"].mean().item(),
-            "epsilon": exploration.eps.item(),
-            "rollout_s": rollout_s,
-            "update_s": update_s,
-            "loss_value": losses.get("loss_value", float("nan")),
-            "loss_actor": losses.get("loss_actor", float("nan")),
-        }
-        return row, losses
+        return {"epsilon": exploration.eps.item(), **losses}

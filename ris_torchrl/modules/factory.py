@@ -85,24 +85,16 @@ def make_pdqn_modules(
         param_sizes: (p_1, ..., p_K), e.g. ``env.param_sizes`` of `HybridGymEnv` and
             `RISUAVEnv`. Required with ``multipass=True`` (that critic zeroes all blocks but one);
             otherwise it defaults to K equal blocks, which nothing then depends on.
-        actor_hidden_sizes: hidden layers of the actor MLP (paper: [400, 200]).
-        critic_hidden_sizes: hidden layers of the critic MLP (paper: [400, 200]).
+        actor_hidden_sizes, critic_hidden_sizes: hidden layers of the MLPs (paper: [400, 200]).
         activation: activation class of both MLPs (paper: ReLU).
         actor_init_std: standard deviation of the actor's output-layer weights.
         actor_init_params: the actor's initial output (P entries, physical units); default
             mid-range.
-        observation_key: tensordict key of the observation.
-        action_key: root key of the hybrid action.
-        action_value_key: tensordict key of the K values.
+        observation_key, action_key, action_value_key: keys of the observation, of the
+            hybrid action's root and of the K values.
 
-    Examples:
-        >>> from ris_torchrl.envs import RISUAVEnv
-        >>> env = RISUAVEnv(batch_size=(4,))
-        >>> modules = make_pdqn_modules(env.observation_spec, env.action_spec, multipass=True,
-        ...                             param_sizes=env.param_sizes)
-        >>> td = modules.policy(env.reset())  # actor, critic, argmax_k Q (Eq. 30)
-        >>> td["action", "discrete"].shape, td["action", "params"].shape, td["action_value"].shape
-        (torch.Size([4]), torch.Size([4, 30]), torch.Size([4, 10]))
+    ``make_pdqn_modules(env.observation_spec, env.action_spec, multipass=True,
+    param_sizes=env.param_sizes).policy(env.reset())`` writes the action and the K values (Eq. 30).
     """
     if multipass and param_sizes is None:
         raise ValueError(
@@ -112,19 +104,10 @@ def make_pdqn_modules(
     layout = HybridActionLayout.from_spec(action_spec, param_sizes, action_key)
     state_size = _observation_size(observation_spec, observation_key)
     params_key = unravel_key((action_key, "params"))
-    actor = TensorDictModule(
-        BoundedMLP(
-            state_size,
-            layout.low,
-            layout.high,
-            actor_hidden_sizes,
-            activation,
-            actor_init_std,
-            actor_init_params,
-        ),
-        in_keys=[observation_key],
-        out_keys=[params_key],
+    net = BoundedMLP(
+        state_size, layout.low, layout.high, actor_hidden_sizes, activation, actor_init_std, actor_init_params
     )
+    actor = TensorDictModule(net, in_keys=[observation_key], out_keys=[params_key])
     critic_class = MultiPassQNet if multipass else ParamQNet
     critic = TensorDictModule(
         critic_class(state_size, layout, hidden_sizes=critic_hidden_sizes, activation=activation),

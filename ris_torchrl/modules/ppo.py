@@ -89,8 +89,8 @@ class RunningInputNorm(ObservationNorm):
     travel with the network's parameters (checkpoints, evaluation, exact resume)."""
 
     def __init__(self, in_key: str, size: int):
-        super().__init__(loc=torch.zeros(size), scale=torch.ones(size), in_keys=[in_key],
-                         out_keys=[f"{in_key}_normalized"], standard_normal=True)  # fmt: skip
+        keys = dict(in_keys=[in_key], out_keys=[f"{in_key}_normalized"])
+        super().__init__(loc=torch.zeros(size), scale=torch.ones(size), standard_normal=True, **keys)
         for name in ("count", "total", "total_sq"):
             self.register_buffer(name, torch.zeros(() if name == "count" else size, dtype=torch.float64))
 
@@ -130,8 +130,8 @@ class HybridPolicyNet(nn.Module):
     def __init__(self, in_features: int, layout: HybridActionLayout, hidden_sizes: Sequence[int], init_std: float):
         super().__init__()
         k, p = layout.num_actions, layout.num_params
-        self.trunk = MLP(in_features=in_features, out_features=hidden_sizes[-1], num_cells=list(hidden_sizes[:-1]),
-                         activation_class=nn.Tanh, activate_last_layer=True)  # fmt: skip
+        sizes = dict(in_features=in_features, out_features=hidden_sizes[-1], num_cells=list(hidden_sizes[:-1]))
+        self.trunk = MLP(**sizes, activation_class=nn.Tanh, activate_last_layer=True)
         self.head = nn.Linear(hidden_sizes[-1], k + p)
         nn.init.orthogonal_(self.head.weight, gain=0.01)
         nn.init.zeros_(self.head.bias)
@@ -190,8 +190,8 @@ class PriorLogits(nn.Module):
 
     def __init__(self, in_features: int, num_candidates: int, hidden_sizes: Sequence[int], prior: float):
         super().__init__()
-        self.net = MLP(in_features=in_features, out_features=num_candidates, num_cells=list(hidden_sizes),
-                       activation_class=nn.Tanh)  # fmt: skip
+        sizes = dict(in_features=in_features, out_features=num_candidates, num_cells=list(hidden_sizes))
+        self.net = MLP(**sizes, activation_class=nn.Tanh)
         nn.init.zeros_(self.net[-1].weight)
         nn.init.zeros_(self.net[-1].bias)
         bias = torch.zeros(num_candidates)

@@ -20,8 +20,8 @@ from torch import nn
 from ..envs.channels import distance, mean_rate, serving_ris, with_height
 from ..envs.energy import max_endurance_speed
 from ..envs.ris_uav import PARAMS_PER_DEVICE, RISUAVEnv
-from ..method import MethodSettings
 from ..rules import BOOLEAN, check, one_of, rules_of, setting
+from ..schemas import MethodSettings
 
 ACTION_KEYS = [("action", "discrete"), ("action", "params")]
 GREEDY_SCHEDULES = ("ready", "target")

@@ -9,8 +9,8 @@ import torch
 from tensordict import TensorDictBase
 
 from ..envs.ris_uav import RISUAVEnv
-from ..method import MethodSettings
 from ..rules import check, integer, one_of, rules_of, setting
+from ..schemas import MethodSettings
 from .heuristics import GreedyCandidates, GreedyPolicy, _HeuristicPolicy
 
 ROLLOUT_SCORES = ("reward", "aoi")

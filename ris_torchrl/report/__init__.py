@@ -216,10 +216,11 @@ def main(argv: list[str] | None = None) -> None:
         "--status", action="store_true", help="list the runs finished, running, interrupted, not started; the time left"
     )
     parser.add_argument(
-        "--redraw", action="store_true",
+        "--redraw",
+        action="store_true",
         help="the arguments are written reports (results.csv): draw their bars, sweep and pareto figures "
         "and write their tests again",
-    )  # fmt: skip
+    )
     parser.add_argument("--experiment", default=None, help="--redraw: the experiment (default: the directory's name)")
     args = parser.parse_args(argv)
     if args.status:

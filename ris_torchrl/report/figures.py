@@ -112,8 +112,15 @@ def bars(rows: list[dict], keys: list[str], x: str, out: Path, xlabel: str | Non
     if len(series) > 1:  # one legend above both panels
         title = axis_label(series_keys[0]) if len(series_keys) == 1 else None
         handles, labels = axes[0].get_legend_handles_labels()
-        fig.legend(handles, labels, loc="outside upper center", ncol=min(len(series), 4), fontsize=8, title=title,
-                   title_fontsize=8)  # fmt: skip
+        fig.legend(
+            handles,
+            labels,
+            loc="outside upper center",
+            ncol=min(len(series), 4),
+            fontsize=8,
+            title=title,
+            title_fontsize=8,
+        )
     return save_figure(fig, out / "bars.png", pdf=True)
 
 
@@ -222,8 +229,15 @@ def heldout(rows: list[dict], out: Path) -> Path:
     names = [row["scenario"] for row in rows]
     fig, ax = plt.subplots(figsize=(max(5.0, 0.45 * len(names)), 3.6))
     at = np.arange(len(names))
-    ax.bar(at, [r["difference_mean"] for r in rows], 0.7, yerr=_ci([r["difference_ci95"] for r in rows]),
-           capsize=2, color="tab:blue", label="policy trained on random layouts")  # fmt: skip
+    ax.bar(
+        at,
+        [r["difference_mean"] for r in rows],
+        0.7,
+        yerr=_ci([r["difference_ci95"] for r in rows]),
+        capsize=2,
+        color="tab:blue",
+        label="policy trained on random layouts",
+    )
     special = [(i, r["specialist_return"] - r["greedy_return_mean"]) for i, r in enumerate(rows) if r["specialists"]]
     if special:
         ax.plot(*zip(*special), "D", color="tab:orange", label="specialist trained on the scenario")

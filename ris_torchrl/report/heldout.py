@@ -72,6 +72,20 @@ def layout_statistics(rows: list[dict]) -> dict:
     }
 
 
+HELDOUT_COLUMNS = [  # the columns of heldout.md
+    "scenario",
+    "seeds",
+    "return",
+    "Greedy's return",
+    "difference",
+    "specialist's return",
+    "AoI",
+    "Greedy's AoI",
+    "energy (J/slot)",
+    "Greedy's energy",
+]
+
+
 def write_heldout(rows: list[dict], out: Path, note: str = "") -> None:
     """``heldout.csv`` (every number) and ``heldout.md`` (the table, then the layouts' paired
     statistics, then ``note``)."""
@@ -80,8 +94,6 @@ def write_heldout(rows: list[dict], out: Path, note: str = "") -> None:
         writer = csv.DictWriter(stream, list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    header = ["scenario", "seeds", "return", "Greedy's return", "difference", "specialist's return",
-              "AoI", "Greedy's AoI", "energy (J/slot)", "Greedy's energy"]  # fmt: skip
     table = [
         [
             row["scenario"],
@@ -98,7 +110,7 @@ def write_heldout(rows: list[dict], out: Path, note: str = "") -> None:
         for row in rows
     ]
     summary = layout_statistics(rows)
-    lines = _markdown(header, table) + [
+    lines = _markdown(HELDOUT_COLUMNS, table) + [
         "",
         "Zero-shot evaluation of each seed's returned policy (mean ± 95 % confidence half-width across "
         "seeds, Student t); difference: the policy's return minus Greedy's on the same episodes, per seed.",

@@ -196,9 +196,9 @@ def welch_rows(summaries: dict[tuple, dict[str, dict]], keys: list[str], referen
             continue
         for metric, values in metrics.items():
             baseline = summaries[other][metric]
-            rows.append({**dict(zip(keys, group)), "reference": ", ".join(map(format_value, other)),
-                         "metric": metric, "n": values["n"], "n_reference": baseline["n"],
-                         **welch(values, baseline)})  # fmt: skip
+            reference = {"reference": ", ".join(map(format_value, other)), "metric": metric}
+            counts = {"n": values["n"], "n_reference": baseline["n"]}
+            rows.append({**dict(zip(keys, group)), **reference, **counts, **welch(values, baseline)})
     return rows
 
 

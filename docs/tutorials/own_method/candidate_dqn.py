@@ -2,30 +2,31 @@
 ``DQNLoss``, ``QValueActor``, ``EGreedyModule``, ``ReplayBuffer`` and ``Collector`` on the
 `ris_torchrl.transforms.CandidateActions` env, with nothing of ris-torchrl's learners.
 
-The class implements `ris_torchrl.method.LearningMethod`: the run harness builds it from the run
-(``CandidateDQN(run)``), calls `train_generation` once per generation, evaluates the parameters
-`current` returns through `make_policy`, and checkpoints `state_dict`. Its YAML
-(``conf/algo/candidate_dqn.yaml``) names it in ``algo.method``.
+The class subclasses `ris_torchrl.method.LearningMethod`: the run harness builds it from its
+typed settings, the system and the seed, calls `collect` and `update` once per generation (timing
+both and writing the row they share), evaluates the parameters `current` returns through
+`make_policy`, and checkpoints `state_dict`. Its YAML (``conf/algo/candidate_dqn.yaml``) names it
+in ``algo.method``.
 """
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import torch
 from tensordict import TensorDict
 from tensordict.nn import TensorDictSequential
-from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, ReplayBuffer
 from torchrl.envs import TransformedEnv
 from torchrl.modules import MLP, EGreedyModule, QValueActor
 from torchrl.objectives import DQNLoss, SoftUpdate
 
+from ris_torchrl.collectors import episodes_collector
 from ris_torchrl.envs import RISUAVEnv
-from ris_torchrl.method import MethodSettings
+from ris_torchrl.method import LearningMethod
 from ris_torchrl.objectives import learning_reward
 from ris_torchrl.rules import BOOLEAN, GAMMA, HIDDEN_SIZES, REWARD_SCALE, number, setting
+from ris_torchrl.schemas import MethodSettings, ReplayTrainerSettings
 from ris_torchrl.transforms import CandidateActions, candidate_policy
 
 OBSERVATION = "candidate_observation"  # CandidateActions' flat features of the state and the candidates
@@ -52,60 +53,53 @@ class CandidateDQNSettings(MethodSettings):
     aoi_shaping: bool = setting(BOOLEAN)
 
 
-class CandidateDQN:
+class CandidateDQN(LearningMethod):
     """DQN over the K = N + 2 candidates: each generation ``trainer.envs`` episodes with
     epsilon-greedy exploration into a replay buffer, then ``trainer.updates_per_generation``
     DQN steps with a soft target update."""
 
     settings = CandidateDQNSettings  # its algo.* keys: ris-train refuses a bad value before the run starts
+    trainer_settings = ReplayTrainerSettings  # the trainer.* keys it reads (a replay buffer's among them)
 
-    def __init__(self, run):
-        cfg, trainer, self.algo = run.cfg, run.trainer, run.algo
-        base = RISUAVEnv(run.system, batch_size=(trainer.envs,), device=cfg.device, seed=cfg.seed)
+    def __init__(self, algo, trainer, system, seed, device="cpu"):
+        super().__init__(algo, trainer, system, seed, device)
+        base = RISUAVEnv(system, batch_size=(trainer.envs,), device=device, seed=seed)
         self.env = TransformedEnv(base, CandidateActions())
-        self.actor = q_actor(self.env, self.algo.hidden_sizes)
-        frames = trainer.envs * run.system.n_slots
+        self.actor = q_actor(self.env, algo.hidden_sizes)
+        frames = trainer.envs * system.n_slots
         anneal = max(1, int(trainer.explore_fraction * trainer.generations * frames))
         spec = self.env.action_spec_unbatched
-        self.exploration = EGreedyModule(spec, 1.0, self.algo.eps_end, anneal)
-        self.collector = Collector(
-            self.env, TensorDictSequential(self.actor, self.exploration), frames_per_batch=frames,
-            total_frames=-1, reset_at_each_iter=True, auto_register_policy_transforms=False,
-        )  # fmt: skip
+        self.exploration = EGreedyModule(spec, 1.0, algo.eps_end, anneal)
+        self.collector = episodes_collector(self.env, TensorDictSequential(self.actor, self.exploration))
         self.loss = DQNLoss(self.actor, action_space=spec, delay_value=True)
-        self.loss.make_value_estimator(gamma=self.algo.gamma)
-        self.target = SoftUpdate(self.loss, tau=self.algo.tau)
-        self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=self.algo.lr)
+        self.loss.make_value_estimator(gamma=algo.gamma)
+        self.target = SoftUpdate(self.loss, tau=algo.tau)
+        self.optimizer = torch.optim.Adam(self.loss.parameters(), lr=algo.lr)
         storage = LazyTensorStorage(trainer.replay_capacity)  # allocated at the first extend, for STORED only
         self.buffer = ReplayBuffer(storage=storage, batch_size=trainer.batch_size)
-        self.updates, self.learning_starts = trainer.updates_per_generation, trainer.learning_starts
         self.batches = None  # the collector's iterator, started by the first generation (after a resume)
 
-    def train_generation(self, generation: int) -> tuple[dict, dict[str, float]]:
+    def collect(self):
+        """``trainer.envs`` whole episodes, the env's own rewards."""
         if self.batches is None:
             self.batches = iter(self.collector)
-        tic = time.perf_counter()
-        batch = next(self.batches)  # trainer.envs whole episodes
-        returns = batch["next", "reward"].sum((-2, -1))  # the env's reward: the fitness
+        return next(self.batches)
+
+    def update(self, batch) -> dict[str, float]:
+        """Store the episodes with the learning reward, then the DQN steps."""
         batch["next", "reward"] = learning_reward(batch, self.algo)  # scaled, AoI-shaped
         self.buffer.extend(batch.reshape(-1).select(*STORED))
         self.exploration.step(batch.numel())
-        rollout_s = time.perf_counter() - tic
-
-        tic = time.perf_counter()
         losses = []
-        for _ in range(self.updates if len(self.buffer) >= self.learning_starts else 0):
+        for _ in range(self.trainer.updates_per_generation if len(self.buffer) >= self.trainer.learning_starts else 0):
             loss = self.loss(self.buffer.sample())["loss"]
             self.optimizer.zero_grad()
             loss.backward()
             self.optimizer.step()
             self.target.step()
             losses.append(loss.detach())
-        update_s = time.perf_counter() - tic
-        logged = {"loss_value": torch.stack(losses).mean().item()} if losses else {}
-        row = {"generation": generation, "mean_fitness": returns.mean().item(), "epsilon": self.exploration.eps.item(),
-               "rollout_s": rollout_s, "update_s": update_s, **logged}  # fmt: skip
-        return row, logged
+        logged = {"epsilon": self.exploration.eps.item()}
+        return logged | ({"loss_value": torch.stack(losses).mean().item()} if losses else {})
 
     def current(self) -> dict[str, TensorDict]:
         return {"actor": TensorDict.from_module(self.actor).data.clone(), "critic": TensorDict()}
@@ -124,12 +118,13 @@ class CandidateDQN:
 
         return make
 
-    def make_policy(self, params):
-        return self.policy_factory(self.algo)(params)
-
     def state_dict(self) -> dict:
-        agent = {"loss": self.loss.state_dict(), "optimizer": self.optimizer.state_dict(),
-                 "exploration": self.exploration.state_dict(), "buffer": self.buffer.state_dict()}  # fmt: skip
+        agent = {
+            "loss": self.loss.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "exploration": self.exploration.state_dict(),
+            "buffer": self.buffer.state_dict(),
+        }
         return {"agent": agent, "env_generator": self.env.base_env.generator.get_state()}
 
     def load_state_dict(self, state: dict) -> None:
@@ -142,6 +137,3 @@ class CandidateDQN:
 
     def parameters(self):
         return self.loss.parameters()
-
-    def progress(self, row: dict) -> dict[str, str]:
-        return {"mean": f"{row['mean_fitness']:.0f}", "eps": f"{row['epsilon']:.2f}"}

@@ -1,7 +1,7 @@
 # The default run: 150 generations (3.5-3.7 min for ipdqn, one thread, another run beside it, 2026-12-14;
 # 300 generations gained 0.7 AoI on average over 3 seeds, within the intervals: docs/results.md).
 defaults:
-  - /schema/trainer@_here_   # the settings' types and ranges (TrainerSettings)
+  - /schema/trainer@_here_   # the settings' types and ranges (ReplayTrainerSettings: the keys of every learner and of the replay learners)
   - _self_
 generations: 150         # episodes of the population (E_p of Algorithm 1)
 envs: 11                 # episodes per generation for methods without a population (= psi + 1)
