@@ -324,7 +324,8 @@ def test_every_algo_writes_its_run_directory(runs, algo):
         assert networks and all(torch.is_tensor(v) for v in networks.values())
         assert all(torch.isfinite(v).all() for v in networks.values() if v.is_floating_point())
         assert state["agent"]["learner"]["buffer"]["_storage"]
-        assert state["history"][-1]["train_return_max"] == pytest.approx(number(rows[-1]["train_return_max"]), rel=1e-12)
+        last = number(rows[-1]["train_return_max"])
+        assert state["history"][-1]["train_return_max"] == pytest.approx(last, rel=1e-12)
         if algo in POPULATION:
             assert cfg.algo.population >= 2
             assert state["collector"]["generation"] == GENERATIONS

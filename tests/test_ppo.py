@@ -264,3 +264,15 @@ def test_the_private_hooks_hybrid_ppo_overrides_are_still_torchrls():
     }
     source = inspect.getsource(PPOLoss)
     assert "self._get_cur_log_prob(" in source and "self._get_entropy(" in source
+
+
+def test_the_hybrid_actor_refuses_a_process_that_aggregates_log_probs():
+    """The hybrid actor reads one log-prob per component and leaves TensorDict's process-wide
+    switch as it is: under aggregated log-probs it is refused with one line naming the switch."""
+    from tensordict.nn import composite_lp_aggregate, set_composite_lp_aggregate
+
+    env = RISUAVEnv(SystemConfig(n_slots=4), batch_size=(2,))
+    with set_composite_lp_aggregate(True):
+        with pytest.raises(ValueError, match=r"composite_lp_aggregate\(\)=True is invalid"):
+            build_hppo(hppo_algo("algo.network=mlp"), env)
+        assert composite_lp_aggregate()  # the caller's choice is not overwritten

@@ -24,7 +24,7 @@ from tensordict.nn import (
     TensorDictModule,
     TensorDictModuleBase,
     TensorDictSequential,
-    set_composite_lp_aggregate,
+    composite_lp_aggregate,
 )
 from torch import distributions as D
 from torch import nn
@@ -41,11 +41,14 @@ CANDIDATE = ("action", "candidate")
 MIN_INPUT_SCALE = 0.01  # floor of a normalised input's std: inputs lie in [0, 1], rare ones stay bounded
 
 
-def use_component_log_probs() -> None:
-    """TensorDict's global switch: composite distributions keep one log-prob per component
-    (``("action", "discrete_log_prob")``, ``("action", "params_log_prob")``). Call before building
-    a hybrid actor; ``ClipPPOLoss`` then sums the components into one joint ratio."""
-    set_composite_lp_aggregate(False).set()
+def require_component_log_probs() -> None:
+    """A hybrid actor needs one log-prob per component (tensordict 0.14's default), which
+    ``ClipPPOLoss`` sums into one joint ratio: ``ValueError`` where the process aggregates them."""
+    if composite_lp_aggregate():
+        raise ValueError(
+            "composite_lp_aggregate()=True is invalid for the hybrid actor: allowed False (per-component "
+            "log-probs; unset COMPOSITE_LP_AGGREGATE, or build and run it under set_composite_lp_aggregate(False))"
+        )
 
 
 def _chosen_block(layout: HybridActionLayout, discrete: torch.Tensor) -> torch.Tensor:
@@ -167,7 +170,7 @@ def make_hybrid_actor(
     `RunningInputNorm` of ``norm_size`` inputs if given: writes ``("action", "discrete")``,
     ``("action", "params")`` and their (unmasked) log-probs; follow it with `MaskedLogProb` when
     collecting."""
-    use_component_log_probs()
+    require_component_log_probs()
     out_keys = [("dist", "discrete", "logits"), ("dist", "params", "loc"), ("dist", "params", "scale")]
     module = normalized_input(net, in_key, out_keys, norm_size)
     return ProbabilisticActor(
