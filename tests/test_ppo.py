@@ -5,6 +5,7 @@ reduced scenario."""
 from __future__ import annotations
 
 import csv
+import math
 import shutil
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from hybrid_tasks import HybridBandit, ToyHybridGym
 from ris_torchrl import RISUAVEnv, SystemConfig, checkpoint
 from ris_torchrl.envs import HybridGymEnv
 from ris_torchrl.hppo import build_hppo, estimate_advantages, policy_factory, update_input_norms
+from ris_torchrl.modules.hybrid_distribution import BLOCK
 from ris_torchrl.modules.layout import HybridActionLayout
 from ris_torchrl.modules.ppo import LOG_PROB_KEYS, MIN_INPUT_SCALE, RunningInputNorm, input_norms
 
@@ -246,24 +248,23 @@ def test_with_the_learned_part_off_the_candidates_policy_is_greedy(tmp_path, alg
     }
 
 
-def test_the_private_hooks_hybrid_ppo_overrides_are_still_torchrls():
-    """`HybridPPOLoss` overrides ``_get_cur_log_prob`` and ``_get_entropy`` of TorchRL's
-    ``PPOLoss`` (no public route masks both in 0.14): fail loudly when a TorchRL release renames
-    them or changes their arguments (the ratio-1 test above checks that they are called)."""
-    import inspect
-
-    from torchrl.objectives.ppo import PPOLoss
-
-    hooks = {
-        name: list(inspect.signature(getattr(PPOLoss, name)).parameters)
-        for name in ("_get_cur_log_prob", "_get_entropy")
-    }
-    assert hooks == {
-        "_get_cur_log_prob": ["self", "tensordict", "params"],
-        "_get_entropy": ["self", "dist", "adv_shape"],
-    }
-    source = inspect.getsource(PPOLoss)
-    assert "self._get_cur_log_prob(" in source and "self._get_entropy(" in source
+def test_the_loss_entropy_counts_the_chosen_block_only():
+    """TorchRL's ClipPPOLoss on the hybrid actor reports the categorical's entropy plus the chosen
+    block's Gaussian entropies, 0.5 log(2 pi e sigma^2) per entry, computed here by hand."""
+    torch.manual_seed(0)
+    env = HybridBandit(num_envs=32)
+    agent = build_hppo(hppo_algo("algo.network=mlp", "algo.hidden_sizes=[16,16]"), env)
+    with torch.no_grad():  # as collected
+        batch = agent.policy(env.reset())
+    batch["advantage"], batch["value_target"] = torch.randn(32, 1), torch.randn(32, 1)
+    out = agent.loss(batch.select(*agent.loss.in_keys, "advantage", "value_target", BLOCK, strict=False))
+    logits = batch["dist", "discrete", "logits"].log_softmax(-1)
+    categorical = -(logits.exp() * logits).sum(-1)
+    gaussian = 0.5 * torch.log(2 * math.pi * math.e * batch["dist", "params", "scale"] ** 2)
+    starts = [0, 1, 3, 4]  # the bandit's blocks: sizes 1, 2, 1
+    chosen = [gaussian[i, starts[k] : starts[k + 1]].sum() for i, k in enumerate(batch["action", "discrete"].tolist())]
+    expected = (categorical + torch.stack(chosen)).mean()
+    assert out["entropy"].item() == pytest.approx(expected.item(), rel=1e-5)
 
 
 def test_the_hybrid_actor_refuses_a_process_that_aggregates_log_probs():

@@ -12,6 +12,7 @@ from tensordict import TensorDict, TensorDictBase
 from ..collectors import episodes_collector
 from ..envs import RISUAVEnv
 from ..method import LearningMethod
+from ..modules.hybrid_distribution import BLOCK
 from ..modules.ppo import collection_policy
 from ..objectives import learning_reward
 from ..rules import check
@@ -115,7 +116,7 @@ class HybridPPOMethod(LearningMethod):
         batch["next", "reward"] = learning_reward(batch, self.algo)
         estimate_advantages(self.agent, batch)
         loss = self.agent.loss
-        data = batch.reshape(-1).select(*loss.in_keys, "advantage", "value_target", strict=False)
+        data = batch.reshape(-1).select(*loss.in_keys, "advantage", "value_target", BLOCK, strict=False)
         means = ppo_update(loss, self.optimizer, data, self.algo, self.generator)
         update_input_norms(self.agent, batch)
         self.schedule.step()

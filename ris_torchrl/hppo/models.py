@@ -28,7 +28,6 @@ from ..modules.ppo import (
     make_value,
     normalized_input,
 )
-from ..objectives import HybridPPOLoss
 from ..policies import GreedyCandidates
 
 VALUE_TOKENS = "value_tokens"  # the attention value's input: the device tokens of a state
@@ -69,11 +68,7 @@ def build_hppo(algo, env: EnvBase) -> HybridPPOAgent:
         normalize_advantage=True,
         loss_critic_type="l2",
     )
-    loss = (
-        ClipPPOLoss(actor, value, **options)
-        if layout is None
-        else HybridPPOLoss(actor, value, layout=layout, **options)
-    )
+    loss = ClipPPOLoss(actor, value, **options)  # the hybrid actor masks its own log-probs and entropy
     # the per-token value is faster in GAE's plain loop than under vmap (2.2 s against 3.3 s a generation)
     loss.make_value_estimator(gamma=algo.gamma, lmbda=algo.lmbda, deactivate_vmap=algo.network == "attention")
     value_inputs = Tokens(env, out_key=VALUE_TOKENS) if algo.network == "attention" else None

@@ -78,23 +78,19 @@ def make_pdqn_modules(
     """Builds the P-DQN (``multipass=False``) or MP-DQN (``multipass=True``) modules.
 
     Args:
-        observation_spec: ``env.observation_spec`` (or the observation's own spec); its last
-            dimension is the state size.
+        observation_spec: ``env.observation_spec`` (or the observation's); the last dimension is the state.
         action_spec: ``env.action_spec``, or the hybrid ``Composite(discrete, params)`` itself.
         multipass: use the multi-pass critic of MP-DQN instead of the joint P-DQN critic.
-        param_sizes: (p_1, ..., p_K), e.g. ``env.param_sizes`` of `HybridGymEnv` and
-            `RISUAVEnv`. Required with ``multipass=True`` (that critic zeroes all blocks but one);
-            otherwise it defaults to K equal blocks, which nothing then depends on.
-        actor_hidden_sizes, critic_hidden_sizes: hidden layers of the MLPs (paper: [400, 200]).
+        param_sizes: (p_1, ..., p_K), e.g. ``env.param_sizes``; required with ``multipass=True``
+            (that critic zeroes all blocks but one), else K equal blocks, which nothing reads.
+        actor_hidden_sizes: hidden layers of the actor MLP (paper: [400, 200]).
+        critic_hidden_sizes: hidden layers of the critic MLP (paper: [400, 200]).
         activation: activation class of both MLPs (paper: ReLU).
         actor_init_std: standard deviation of the actor's output-layer weights.
-        actor_init_params: the actor's initial output (P entries, physical units); default
-            mid-range.
-        observation_key, action_key, action_value_key: keys of the observation, of the
-            hybrid action's root and of the K values.
-
-    ``make_pdqn_modules(env.observation_spec, env.action_spec, multipass=True,
-    param_sizes=env.param_sizes).policy(env.reset())`` writes the action and the K values (Eq. 30).
+        actor_init_params: the actor's initial output (P entries, physical units; default mid-range).
+        observation_key: tensordict key of the observation.
+        action_key: root key of the hybrid action.
+        action_value_key: tensordict key of the K values (the policy's argmax is Eq. 30).
     """
     if multipass and param_sizes is None:
         raise ValueError(
@@ -104,16 +100,13 @@ def make_pdqn_modules(
     layout = HybridActionLayout.from_spec(action_spec, param_sizes, action_key)
     state_size = _observation_size(observation_spec, observation_key)
     params_key = unravel_key((action_key, "params"))
-    net = BoundedMLP(
-        state_size, layout.low, layout.high, actor_hidden_sizes, activation, actor_init_std, actor_init_params
-    )
+    bounds = (layout.low, layout.high)
+    net = BoundedMLP(state_size, *bounds, actor_hidden_sizes, activation, actor_init_std, actor_init_params)
     actor = TensorDictModule(net, in_keys=[observation_key], out_keys=[params_key])
-    critic_class = MultiPassQNet if multipass else ParamQNet
-    critic = TensorDictModule(
-        critic_class(state_size, layout, hidden_sizes=critic_hidden_sizes, activation=activation),
-        in_keys=[observation_key, params_key],
-        out_keys=[action_value_key],
+    q_net = (MultiPassQNet if multipass else ParamQNet)(
+        state_size, layout, hidden_sizes=critic_hidden_sizes, activation=activation
     )
+    critic = TensorDictModule(q_net, in_keys=[observation_key, params_key], out_keys=[action_value_key])
     greedy = TensorDictModule(Argmax(), in_keys=[action_value_key], out_keys=[unravel_key((action_key, "discrete"))])
     return PDQNModules(actor, critic, TensorDictSequential(actor, critic, greedy), layout)
 

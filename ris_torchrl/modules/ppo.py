@@ -2,10 +2,11 @@
 
 The policy (H-PPO, Fan et al. 2019) is a TorchRL ``ProbabilisticActor`` over a
 ``CompositeDistribution``: a categorical over the K discrete actions and a tanh-bounded Gaussian
-(``TanhNormal``) over all P parameters, from one network with a state-independent log-std. Only
-the chosen action's block reaches the env, so the parameters' log-probability and entropy count
-that block alone (`masked_log_prob`, `masked_entropy`): at collection (`MaskedLogProb`, after
-the actor) and in the loss (`ris_torchrl.objectives.HybridPPOLoss`) through the same functions.
+over all P parameters, from one network with a state-independent log-std. Only the chosen
+action's block reaches the env, so the parameters' log-probability and entropy count that block
+alone (`ris_torchrl.modules.hybrid_distribution.ChosenBlockTanhNormal`): at collection
+(`MaskedLogProb`, after the actor, writes the chosen block) and in TorchRL's ``ClipPPOLoss``
+(which reads it from the batch) through the same distribution.
 
 The ``candidates`` structure replaces the hybrid action by a categorical over candidate actions
 built by a rule (`ris_torchrl.policies.GreedyCandidates`); a fixed logit bias on candidate 0
@@ -18,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import torch
-from tensordict import TensorDict, TensorDictBase
+from tensordict import TensorDictBase
 from tensordict.nn import (
     CompositeDistribution,
     TensorDictModule,
@@ -29,9 +30,10 @@ from tensordict.nn import (
 from torch import distributions as D
 from torch import nn
 from torchrl.envs import ObservationNorm
-from torchrl.modules import MLP, ProbabilisticActor, TanhNormal, ValueOperator
+from torchrl.modules import MLP, ProbabilisticActor, ValueOperator
 
 from ..envs.ris_uav import PARAMS_PER_DEVICE
+from .hybrid_distribution import BLOCK, ChosenBlockTanhNormal, chosen_block
 from .layout import HybridActionLayout
 
 DISCRETE, PARAMS = ("action", "discrete"), ("action", "params")
@@ -49,40 +51,6 @@ def require_component_log_probs() -> None:
             "composite_lp_aggregate()=True is invalid for the hybrid actor: allowed False (per-component "
             "log-probs; unset COMPOSITE_LP_AGGREGATE, or build and run it under set_composite_lp_aggregate(False))"
         )
-
-
-def _chosen_block(layout: HybridActionLayout, discrete: torch.Tensor) -> torch.Tensor:
-    """Boolean (..., P): True on the parameter block of the chosen discrete action."""
-    return layout.block_mask().to(discrete.device)[discrete]
-
-
-def _elementwise(params_dist: TanhNormal) -> D.Distribution:
-    """The TanhNormal's per-entry distribution (its Normal and squashing, without the sum over entries)."""
-    return D.TransformedDistribution(params_dist.root_dist, params_dist.transforms)
-
-
-def masked_log_prob(dist: CompositeDistribution, action: TensorDictBase, layout: HybridActionLayout) -> TensorDict:
-    """log pi of the discrete action and of the chosen block's parameters (the other blocks do not count)."""
-    discrete, params = action.get(DISCRETE), action.get(PARAMS)
-    per_entry = _elementwise(dist.dists[PARAMS]).log_prob(params)
-    chosen = _chosen_block(layout, discrete)
-    log_probs = {
-        LOG_PROB_KEYS[0]: dist.dists[DISCRETE].log_prob(discrete),
-        LOG_PROB_KEYS[1]: torch.where(chosen, per_entry, torch.zeros_like(per_entry)).sum(-1),
-    }
-    return TensorDict(log_probs, batch_size=discrete.shape)
-
-
-def masked_entropy(dist: CompositeDistribution, discrete: torch.Tensor, layout: HybridActionLayout) -> TensorDict:
-    """The categorical's entropy and the chosen block's Gaussian entropy (before the squashing,
-    which has no closed form; the usual stand-in)."""
-    per_entry = dist.dists[PARAMS].root_dist.entropy()
-    chosen = _chosen_block(layout, discrete)
-    entropies = {
-        ENTROPY_KEYS[0]: dist.dists[DISCRETE].entropy(),
-        ENTROPY_KEYS[1]: torch.where(chosen, per_entry, torch.zeros_like(per_entry)).sum(-1),
-    }
-    return TensorDict(entropies, batch_size=discrete.shape)
 
 
 class RunningInputNorm(ObservationNorm):
@@ -147,18 +115,20 @@ class HybridPolicyNet(nn.Module):
 
 
 class MaskedLogProb(TensorDictModuleBase):
-    """After the actor at collection: rewrite the stored log-probs with `masked_log_prob`, from
-    the distribution parameters the actor wrote (no second forward)."""
+    """After the actor at collection: write the chosen block (`BLOCK`) beside the distribution
+    parameters the actor wrote, and rewrite the stored log-probs with the chosen block's alone
+    (`ChosenBlockTanhNormal`; no second forward of the network)."""
 
     def __init__(self, actor: ProbabilisticActor, layout: HybridActionLayout):
         super().__init__()
         self.dist_module, self.layout = actor.module[-1], layout
         self.in_keys = [*actor.module[-1].in_keys, DISCRETE, PARAMS]
-        self.out_keys = LOG_PROB_KEYS
+        self.out_keys = [*LOG_PROB_KEYS, BLOCK]
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        tensordict[BLOCK] = chosen_block(self.layout, tensordict[DISCRETE])
         dist = self.dist_module.get_dist(tensordict)
-        tensordict.update(masked_log_prob(dist, tensordict, self.layout))
+        tensordict.update(dist.log_prob(tensordict.select(DISCRETE, PARAMS)))
         return tensordict
 
 
@@ -168,8 +138,8 @@ def make_hybrid_actor(
     """The hybrid policy of ``net`` (``in_key`` -> logits (..., K), loc and scale (..., P):
     `HybridPolicyNet` or `ris_torchrl.modules.attention.DeviceHybridNet`), behind a
     `RunningInputNorm` of ``norm_size`` inputs if given: writes ``("action", "discrete")``,
-    ``("action", "params")`` and their (unmasked) log-probs; follow it with `MaskedLogProb` when
-    collecting."""
+    ``("action", "params")`` and their log-probs (every parameter's until `MaskedLogProb`, which
+    follows it when collecting, writes the chosen block; the loss reads it from the batch)."""
     require_component_log_probs()
     out_keys = [("dist", "discrete", "logits"), ("dist", "params", "loc"), ("dist", "params", "scale")]
     module = normalized_input(net, in_key, out_keys, norm_size)
@@ -179,7 +149,7 @@ def make_hybrid_actor(
         out_keys=[DISCRETE, PARAMS],
         distribution_class=CompositeDistribution,
         distribution_kwargs={
-            "distribution_map": {"discrete": D.Categorical, "params": TanhNormal},
+            "distribution_map": {"discrete": D.Categorical, "params": ChosenBlockTanhNormal},
             "name_map": {"discrete": DISCRETE, "params": PARAMS},
             "extra_kwargs": {"params": {"low": layout.low, "high": layout.high}},
         },
