@@ -62,6 +62,8 @@ class HybridPPOMethod(LearningMethod):
         self.generator = torch.Generator().manual_seed(seed)  # minibatch order
         self.batches = None  # the collector's iterator, started by the first generation (after a resume)
         self.devices = self.training.n_devices  # the device count of the last collected episodes
+        counts = range(algo.train_devices[0], algo.train_devices[1] + 1) if algo.train_devices else ()
+        self.drawn = {n: iter(self.collector_on(n)) for n in counts}  # algo.train_devices: count -> batches
 
     def current(self) -> dict:
         actor, value = TensorDict.from_module(self.agent.actor).data, TensorDict.from_module(self.agent.value).data
@@ -96,20 +98,21 @@ class HybridPPOMethod(LearningMethod):
             self.batches = iter(self.collector)
         return next(self.batches)
 
+    def collector_on(self, devices: int):
+        """The episodes of the same actor on ``devices`` devices (``algo.train_devices``): a
+        collection policy and a ``Collector`` of an env of that count sharing the training env's
+        generator. All are built with the method, so that each generation draws the same from
+        the generator in a run and in its resumed copy."""
+        env = RISUAVEnv(self.training.replace(n_devices=devices), batch_size=self.env.batch_size, device=self.device)
+        env.generator = self.env.generator
+        return episodes_collector(env, collection_policy(attention_inputs(env, "candidates"), self.agent.actor, None))
+
     def collect_with_drawn_device_count(self) -> TensorDictBase:
         """``algo.train_devices``: a generation's episodes on a device count drawn uniformly from
-        the range (from the training env's generator, which every such env shares), by the
-        same actor through a collection policy and a ``Collector`` built for that count."""
+        the range (from the training env's generator), by that count's collector."""
         low, high = self.algo.train_devices
         self.devices = int(torch.randint(low, high + 1, (), generator=self.env.generator))
-        system = self.training.replace(n_devices=self.devices)
-        env = RISUAVEnv(system, batch_size=self.env.batch_size, device=self.env.device)
-        env.generator = self.env.generator
-        policy = collection_policy(attention_inputs(env, "candidates"), self.agent.actor, None)
-        collector = episodes_collector(env, policy)
-        batch = next(iter(collector))
-        collector.shutdown()
-        return batch
+        return next(self.drawn[self.devices])
 
     def update(self, batch: TensorDictBase) -> dict[str, float]:
         """The learning reward, GAE over the episodes, the epochs of minibatch steps, the input norms."""
