@@ -32,9 +32,15 @@ def steps_per_second(algo: str, generations: int, directory: Path) -> tuple[floa
     with initialize_config_module("ris_torchrl.conf", version_base=None):
         cfg = compose(
             "config",
-            overrides=[f"algo={algo}", f"trainer.generations={generations}", f"trainer.eval_every={generations}",
-                       "trainer.eval_episodes=1", "trainer.progress=false", "threads=1"],
-        )  # fmt: skip
+            overrides=[
+                f"algo={algo}",
+                f"trainer.generations={generations}",
+                f"trainer.eval_every={generations}",
+                "trainer.eval_episodes=1",
+                "trainer.progress=false",
+                "threads=1",
+            ],
+        )
     ris_train.train(cfg, directory / algo)
     rows = list(csv.DictReader((directory / algo / "metrics.csv").open()))[1:]
     frames = int(rows[0]["frames"]) // int(rows[0]["generation"])

@@ -76,3 +76,13 @@ def test_random_draws_devices_moves_and_charging_times_uniformly():
         assert low <= values.min() and values.max() <= high
         assert abs(values.mean().item() - (low + high) / 2) < 0.05 * (high - low)
         assert abs(values.std().item() - (high - low) / math.sqrt(12)) < 0.05 * (high - low)
+
+
+def test_random_charges_for_a_uniform_part_of_the_slot():
+    """delta uniform on [0, t_d]: with t_d = 0.5 s, 1000 draws within [0, 0.5] and past 0.45 s."""
+    from tensordict import TensorDict
+
+    env = RISUAVEnv(SystemConfig(t_d=0.5), batch_size=(1000,), seed=0)
+    action = RandomPolicy(env, seed=1)(TensorDict({"uav_position": torch.zeros(1000, 2)}, [1000]))
+    delta = blocks(action, env.config.n_devices)[0][:, 2]
+    assert 0.0 <= delta.min() and 0.45 < delta.max() <= 0.5

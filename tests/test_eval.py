@@ -71,9 +71,14 @@ def test_an_mlp_policy_on_another_device_count_is_one_line_and_exit_2(trained, c
 
 @pytest.mark.parametrize(
     ("override", "named"),
-    [("algo.lr=1", "'algo.lr'"), ("env.no_such_field=1", "'env.no_such_field'"), ("scenario=nowhere", "nowhere"),
-     ("env.n_devices=0", "n_devices"), ("layout_seed", "key=value")],
-)  # fmt: skip
+    [
+        ("algo.lr=1", "'algo.lr'"),
+        ("env.no_such_field=1", "'env.no_such_field'"),
+        ("scenario=nowhere", "nowhere"),
+        ("env.n_devices=0", "n_devices"),
+        ("layout_seed", "key=value"),
+    ],
+)
 def test_a_bad_override_is_one_line_and_exit_2(trained, override, named, capsys):
     with pytest.raises(SystemExit) as stop:
         evaluate(trained / "generalist", override)

@@ -251,8 +251,9 @@ def test_help_is_hydras_without_loading_torch():
     """``ris-train --help`` prints what Hydra's help would (the app run as ``python -m``), from a
     module that does not import torch."""
     fast = subprocess.run([RIS_TRAIN, "--help"], capture_output=True, text=True, env=ENV, timeout=120)
-    hydra = subprocess.run([sys.executable, "-m", "ris_torchrl.train", "--help"], capture_output=True, text=True,
-                           env=ENV, timeout=120)  # fmt: skip
+    hydra = subprocess.run(
+        [sys.executable, "-m", "ris_torchrl.train", "--help"], capture_output=True, text=True, env=ENV, timeout=120
+    )
     assert fast.stdout.rstrip() == hydra.stdout.rstrip() and "== Options ==" in fast.stdout
     code = "import sys, ris_torchrl.cli; print('torch' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.split() == ["False"]

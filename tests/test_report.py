@@ -107,8 +107,12 @@ def test_report_writes_each_seed_and_welch_tests_against_the_reference(tmp_path)
     seeds = (tmp_path / "out" / "seeds.csv").read_text().splitlines()
     assert seeds[0] == "algo.name,seed,aoi,energy_per_slot,upload_rate,return,commit,date,directory"
     assert [row.split(",")[:3] for row in seeds[1:]] == [
-        ["b", "0", "10.0"], ["b", "1", "14.0"], ["a", "0", "30.0"], ["a", "1", "33.0"], ["a", "2", "39.0"]
-    ]  # fmt: skip
+        ["b", "0", "10.0"],
+        ["b", "1", "14.0"],
+        ["a", "0", "30.0"],
+        ["a", "1", "33.0"],
+        ["a", "2", "39.0"],
+    ]
     assert seeds[3].split(",")[6:8] == ["abc1234", "2026-12-01"]
     assert seeds[1].split(",")[6] == "unknown"  # a run written before summaries named their commit
     for table in ("results.md", "tests.md", "convergence.md"):  # every table names where its runs come from
@@ -249,8 +253,13 @@ def test_heldout_statistics_pair_each_layout_and_count_only_the_held_out_ones():
     from ris_torchrl.report.heldout import layout_statistics
 
     def row(name, held_out, policy, greedy):
-        return {"scenario": name, "held_out_layout": held_out, "policy_return_mean": policy,
-                "greedy_return_mean": greedy, "difference_mean": policy - greedy}  # fmt: skip
+        return {
+            "scenario": name,
+            "held_out_layout": held_out,
+            "policy_return_mean": policy,
+            "greedy_return_mean": greedy,
+            "difference_mean": policy - greedy,
+        }
 
     rows = [
         row("layout1000", True, -100, -130),

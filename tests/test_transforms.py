@@ -98,8 +98,11 @@ def test_torchrl_dqn_learns_on_the_candidates():
     env = candidate_env(SMALL, 16, 0, RewardScaling(0.0, 0.01))
     spec = env.action_spec_unbatched
     width = env.observation_spec["candidate_observation"].shape[-1]
-    actor = QValueActor(MLP(in_features=width, out_features=spec.space.n, num_cells=[64, 64]),
-                        in_keys=["candidate_observation"], spec=spec)  # fmt: skip
+    actor = QValueActor(
+        MLP(in_features=width, out_features=spec.space.n, num_cells=[64, 64]),
+        in_keys=["candidate_observation"],
+        spec=spec,
+    )
     explore = TensorDictSequential(actor, EGreedyModule(spec, eps_init=1.0, eps_end=0.05, annealing_num_steps=8000))
     loss = DQNLoss(actor, action_space=spec, delay_value=True)
     loss.make_value_estimator(gamma=0.95)
@@ -133,8 +136,9 @@ def test_torchrl_ppo_learns_on_the_candidates():
         return MLP(in_features=width, out_features=out, num_cells=[64, 64], activation_class=torch.nn.Tanh)
 
     logits = TensorDictModule(mlp(spec.space.n), in_keys=["candidate_observation"], out_keys=["logits"])
-    actor = ProbabilisticActor(logits, in_keys=["logits"], distribution_class=torch.distributions.Categorical,
-                               spec=spec, return_log_prob=True)  # fmt: skip
+    actor = ProbabilisticActor(
+        logits, in_keys=["logits"], distribution_class=torch.distributions.Categorical, spec=spec, return_log_prob=True
+    )
     value = ValueOperator(mlp(1), in_keys=["candidate_observation"])
     loss = ClipPPOLoss(actor, value, entropy_coeff=0.01, normalize_advantage=True)
     advantage = GAE(gamma=0.95, lmbda=0.95, value_network=value)

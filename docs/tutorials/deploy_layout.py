@@ -29,8 +29,20 @@ from ris_torchrl.evaluation import evaluate
 from ris_torchrl.trained import trained_policy
 
 # your devices: 12 positions (x, y) in m in the 400 m x 400 m area
-LAYOUT = [[40.0, 60.0], [90.0, 330.0], [150.0, 180.0], [210.0, 380.0], [260.0, 40.0], [300.0, 250.0],
-          [350.0, 350.0], [380.0, 120.0], [60.0, 200.0], [200.0, 290.0], [330.0, 20.0], [120.0, 90.0]]  # fmt: skip
+LAYOUT = [
+    [40.0, 60.0],
+    [90.0, 330.0],
+    [150.0, 180.0],
+    [210.0, 380.0],
+    [260.0, 40.0],
+    [300.0, 250.0],
+    [350.0, 350.0],
+    [380.0, 120.0],
+    [60.0, 200.0],
+    [200.0, 290.0],
+    [330.0, 20.0],
+    [120.0, 90.0],
+]
 QUICK = [
     "trainer=smoke",
     "trainer.envs=8",
@@ -49,8 +61,10 @@ def main(out: str | Path | None = None, *, quick: bool = False) -> dict:
     out = Path(out or tempfile.mkdtemp(prefix="deploy-"))
     run = out / "generalist"
     budget = QUICK if quick else []
-    subprocess.run([*RIS_TRAIN, "+experiment=generalize", "seed=0", *budget, "trainer.progress=false",
-                    f"hydra.run.dir={run}"], check=True)  # fmt: skip
+    subprocess.run(
+        [*RIS_TRAIN, "+experiment=generalize", "seed=0", *budget, "trainer.progress=false", f"hydra.run.dir={run}"],
+        check=True,
+    )
 
     # --8<-- [start:ris_eval]
     layout = ["env.resample_layout=false", f"env.n_devices={len(LAYOUT)}", f"env.device_positions={LAYOUT}"]

@@ -44,8 +44,11 @@ def main(out: str | Path | None = None, *, quick: bool = False) -> dict:
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(project), os.environ.get("PYTHONPATH", "")])}
     search = f"hydra.searchpath=[file://{project / 'conf'}]"  # your configs beside the package's
     sweep = out / "sweep"
-    subprocess.run([*RIS_TRAIN, "-m", "algo=candidate_dqn", "seed=0,1", search, f"hydra.sweep.dir={sweep}", *budget],
-                   env=env, check=True)  # fmt: skip
+    subprocess.run(
+        [*RIS_TRAIN, "-m", "algo=candidate_dqn", "seed=0,1", search, f"hydra.sweep.dir={sweep}", *budget],
+        env=env,
+        check=True,
+    )
     # --8<-- [end:run]
 
     # --8<-- [start:resume]

@@ -1,0 +1,85 @@
+"""The files of a run directory besides its checkpoint, and the reference levels written there."""
+
+import csv
+import json
+
+from omegaconf import OmegaConf
+
+from ris_torchrl import run_files
+from ris_torchrl.envs import RISUAVEnv
+
+
+def test_reference_levels_evaluate_each_reference_with_its_own_env_settings_on_the_runs_protocol(monkeypatch):
+    """Greedy with AO phases and Random with random phases (their YAMLs' env) on top of the run's
+    env, on trainer.eval_episodes of trainer.eval_seed; Random seeded by the run's seed."""
+    evaluated = []
+
+    def evaluate(make_policy, system, episodes, seed, device):
+        policy = make_policy(RISUAVEnv(system, batch_size=(1,)))
+        drawn = policy.generator.initial_seed() if hasattr(policy, "generator") else None
+        evaluated.append((type(policy).__name__, system.phase, system.n_devices, drawn, episodes, seed, device))
+        return {"aoi": 1.0, "energy_per_slot": 2.0, "upload_rate": 0.5, "return": -3.0, "clipped": 9.0}, None, None
+
+    monkeypatch.setattr(run_files, "evaluate", evaluate)
+    cfg = OmegaConf.create(
+        {
+            "env": {"n_devices": 4, "phase": "off"},
+            "trainer": {"references": ["greedy", "random"], "eval_episodes": 3, "eval_seed": 7},
+            "seed": 11,
+            "device": "cpu",
+        }
+    )
+    levels = run_files.reference_levels(cfg)
+    assert evaluated == [("GreedyPolicy", "ao", 4, None, 3, 7, "cpu"), ("RandomPolicy", "random", 4, 11, 3, 7, "cpu")]
+    reported = {"aoi": 1.0, "energy_per_slot": 2.0, "upload_rate": 0.5, "return": -3.0}
+    assert levels == {"greedy": reported, "random": reported}
+
+
+def test_metrics_csv_has_the_union_of_the_rows_columns_in_first_seen_order(tmp_path):
+    """A row without a column leaves its cell empty."""
+    run_files.write_metrics(tmp_path, [{"generation": 0, "loss": 1.5}, {"generation": 1, "eval_aoi": 3.0}])
+    with (tmp_path / "metrics.csv").open() as stream:
+        assert list(csv.reader(stream)) == [["generation", "loss", "eval_aoi"], ["0", "1.5", ""], ["1", "", "3.0"]]
+
+
+def test_finish_writes_the_run_directory_with_the_summary_last(tmp_path, monkeypatch):
+    """metrics.csv, the trajectory, references.json (only with levels), the convergence plot with
+    the levels under their methods' labels, then summary.json: the method, the summary, the commit;
+    in a new directory or one that exists."""
+    written, plotted = [], {}
+    original = run_files.checkpoint.write_text_atomic
+
+    def write_text_atomic(path, text):
+        written.append(path.name)
+        original(path, text)
+
+    def plot_curves(x, panels, path, levels):
+        plotted.update(x=x, panels=panels, levels=levels)
+
+    monkeypatch.setattr(run_files.checkpoint, "write_text_atomic", write_text_atomic)
+    monkeypatch.setattr(run_files, "provenance", lambda: {"commit": "abc", "date": "2026-01-01"})
+    monkeypatch.setattr(run_files, "save_trajectory", lambda rollout, env, path, title: plotted.update(title=title))
+    monkeypatch.setattr(run_files, "plot_curves", plot_curves)
+    history = [
+        {"generation": 0},
+        {"generation": 10, "eval_aoi": 5.0, "eval_return": -1.0, "eval_energy_per_slot": 80.0},
+    ]
+    levels = {"greedy": {"aoi": 4.0, "energy_per_slot": 90.0, "return": -2.0}}
+    run_dir = tmp_path / "new" / "run"
+    summary = run_files.finish(run_dir, "ipdqn", {"aoi": 5.0}, "rollout", "env", history, levels)
+    assert summary == {"algo": "ipdqn", "aoi": 5.0, "commit": "abc", "date": "2026-01-01"}
+    assert written == ["metrics.csv", "references.json", "summary.json"]
+    assert (run_dir / "summary.json").read_text() == json.dumps(summary, indent=2)
+    assert (run_dir / "references.json").read_text() == json.dumps(levels, indent=2)
+    assert run_files.read_levels(run_dir) == levels
+    assert plotted["title"] == "ipdqn: evaluation episode 0" and plotted["x"] == [10]
+    assert plotted["panels"] == {
+        "evaluation return": [-1.0],
+        "evaluation average AoI": [5.0],
+        "evaluation UAV energy per slot (J)": [80.0],
+    }
+    assert plotted["levels"] == {"Greedy": [-2.0, 4.0, 90.0]}
+    written.clear()
+    (tmp_path / "other").mkdir()  # a run directory that holds its checkpoint already
+    run_files.finish(tmp_path / "other", "ipdqn", {"aoi": 5.0}, "rollout", "env", history)
+    assert written == ["metrics.csv", "summary.json"] and run_files.read_levels(tmp_path / "other") == {}

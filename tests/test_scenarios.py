@@ -1,0 +1,83 @@
+"""Scenarios named on the command line and the held-out test set, on configs built by hand."""
+
+import json
+import re
+
+import pytest
+from omegaconf import OmegaConf
+
+from ris_torchrl import scenarios
+
+FIXED = ["env.resample_layout=false", "env.resample_ris=false"]
+
+
+def run_config(**test):
+    """A run's config: a few env fields, the evaluation protocol and a ``test`` section if given."""
+    cfg = {"env": {"n_devices": 10}, "trainer": {"eval_seed": 7, "eval_episodes": 3}, "device": "cpu"}
+    return OmegaConf.create({**cfg, **({"test": test} if test else {})})
+
+
+def test_overrides_merge_in_order_and_leave_the_config_alone():
+    """A scenario file, then env.<field> and the evaluation settings, each later one on top."""
+    cfg = run_config()
+    merged = scenarios.with_overrides(cfg, ["scenario=devices20", "env.e_max=1e-6", "trainer.eval_seed=9"])
+    assert (merged.env.n_devices, merged.env.e_max, merged.trainer.eval_seed) == (20, 1e-6, 9)
+    assert merged.scenario.name == "devices20" and merged.trainer.eval_episodes == 3
+    assert scenarios.with_overrides(cfg, ["env.n_devices=5", "+scenario=devices20"]).env.n_devices == 20
+    assert scenarios.with_overrides(cfg, ["+scenario=devices20", "env.n_devices=5"]).env.n_devices == 5
+    assert cfg.env.n_devices == 10 and "scenario" not in cfg
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ("env.n_devices", "override 'env.n_devices' is invalid: allowed key=value"),
+        ("scenario=nowhere", "scenario='nowhere' is invalid: allowed one of default, devices20, layout1"),
+        ("env.no_such_field=1", "override 'env.no_such_field' is invalid: allowed env.<SystemConfig field>"),
+        ("algo.lr=1", "override 'algo.lr' is invalid"),
+        ("env_n_devices=5", "override 'env_n_devices' is invalid"),
+    ],
+)
+def test_an_override_of_anything_else_is_refused_in_one_line(override, message):
+    """Only key=value pairs of env.<field>, trainer.eval_seed, trainer.eval_episodes or scenario=<name>."""
+    with pytest.raises(ValueError, match=re.escape(message)) as raised:
+        scenarios.with_overrides(run_config(), [override])
+    assert "\n" not in str(raised.value)
+
+
+def test_the_test_set_is_the_held_out_layouts_then_the_scenarios_each_on_a_fixed_layout():
+    """layouts=2 from first_layout=1000: layout1000, layout1001, then the named scenarios."""
+    cfg = run_config(first_layout=1000, layouts=2, scenarios=["two_ris"])
+    held_out = {"layout1000": [*FIXED, "env.layout_seed=1000"], "layout1001": [*FIXED, "env.layout_seed=1001"]}
+    assert scenarios.held_out_layouts(cfg) == held_out
+    assert scenarios.test_set(cfg) == {**held_out, "two_ris": [*FIXED, "scenario=two_ris"]}
+    assert list(scenarios.test_set(cfg)) == ["layout1000", "layout1001", "two_ris"]
+    assert scenarios.held_out_layouts(run_config()) == {} and scenarios.test_set(run_config()) == {}
+
+
+def test_the_test_set_is_evaluated_with_the_runs_protocol_beside_the_reference_levels(tmp_path, monkeypatch):
+    """Each scenario evaluated on trainer.eval_episodes of trainer.eval_seed, its fixed layout;
+    test.json holds the policy's and each reference's aoi, energy per slot and return."""
+    evaluated = []
+
+    def evaluate(make_policy, system, episodes, seed, device):
+        evaluated.append((system, make_policy, episodes, seed, device))
+        summary = {"aoi": float(system.layout_seed), "energy_per_slot": 2.0, "return": -3.0, "upload_rate": 0.5}
+        return summary, None, None
+
+    monkeypatch.setattr(scenarios, "evaluate", evaluate)
+    cfg = run_config(first_layout=1000, layouts=1, scenarios=["two_ris"])
+    cfg.env.resample_layout = True
+    reference = {"aoi": 4.0, "energy_per_slot": 5.0, "return": -6.0, "upload_rate": 0.1}
+    results = scenarios.evaluate_test_set(cfg, "make_policy", lambda scenario: {"greedy": reference}, tmp_path)
+    assert [protocol for _, *protocol in evaluated] == [["make_policy", 3, 7, "cpu"]] * 2
+    systems = [system for system, *_ in evaluated]
+    layouts = [(s.layout_seed, s.resample_layout, s.resample_ris) for s in systems]
+    assert layouts == [(1000, False, False), (0, False, False)]
+    assert systems[1].ris_positions == [[100.0, 300.0, 20.0], [300.0, 100.0, 20.0]]
+    greedy = {"aoi": 4.0, "energy_per_slot": 5.0, "return": -6.0}
+    expected = {
+        "layout1000": {"policy": {"aoi": 1000.0, "energy_per_slot": 2.0, "return": -3.0}, "greedy": greedy},
+        "two_ris": {"policy": {"aoi": 0.0, "energy_per_slot": 2.0, "return": -3.0}, "greedy": greedy},
+    }
+    assert results == expected and (tmp_path / "test.json").read_text() == json.dumps(expected, indent=2)
