@@ -279,3 +279,22 @@ def test_getting_started_commands_run(tmp_path):
             places[f"runs/{algo}/<date>_<time>"] = tmp_path / f"run{i}"
         run(words)
     assert "runs/ipdqn/<date>_<time>" in places and "multirun/zmin/<date>_<time>" in places
+
+
+PROGRESS_WORDS = re.compile(
+    r"\btargets?\s*:|\bmet\b|\bcap\b|\btoday'?s\b|\bfinal code\b|\bat the time of writing\b|\buntil\b.{0,60}\bre-?run",
+    re.IGNORECASE,
+)
+
+
+def test_the_pages_say_what_is_and_what_was_measured():
+    """No goal, pass/fail or progress wording on the pages (README, docs, the benchmarks' page):
+    they state what is and what was measured, with dates; goals belong to the issues."""
+    pages = [ROOT / "README.md", ROOT / "benchmarks" / "README.md", *sorted(DOCS.rglob("*.md"))]
+    found = [
+        f"{page.relative_to(ROOT)}:{number}: {match.group(0)!r}"
+        for page in pages
+        for number, line in enumerate(page.read_text().splitlines(), 1)
+        for match in PROGRESS_WORDS.finditer(line)
+    ]
+    assert not found, "\n".join(found)

@@ -33,6 +33,8 @@ EXPERIMENTS = {
     "beat_greedy": "pareto.png",
     "scenarios": "bars.png",
     "generalize": "heldout.png",
+    "greedy_parts": "bars.png",
+    "specialists": None,  # its held-out figure is drawn beside a generalize sweep
 }  # smoke/phases runs in test_docs.py::test_reproduce, through the reproduce tutorial
 ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
@@ -95,7 +97,9 @@ def test_ablation_switches_back_one_deviation_per_row():
         assert config["algo.name"] == "ipdqn-" + row.replace("_", "-")
 
 
-PAPER_EXPERIMENTS = [n for n in EXPERIMENTS if n not in ("learning", "scenarios", "generalize")]
+PAPER_EXPERIMENTS = [
+    n for n in EXPERIMENTS if n not in ("learning", "scenarios", "generalize", "greedy_parts", "specialists")
+]  # greedy_parts: deterministic, one seed; specialists: one seed a layout
 
 
 @pytest.mark.parametrize("name", [*PAPER_EXPERIMENTS, "phases"])
@@ -204,8 +208,9 @@ def test_smoke_experiment_end_to_end(name, tmp_path):
     markdown = (tmp_path / "report" / "results.md").read_text()
     assert rows and all(row["n"] >= 1 for row in rows)
     assert "Missing runs" not in markdown
-    assert (tmp_path / "report" / EXPERIMENTS[name]).stat().st_size > 0
-    assert (tmp_path / "report" / EXPERIMENTS[name]).with_suffix(".pdf").stat().st_size > 0
+    if EXPERIMENTS[name] is not None:
+        assert (tmp_path / "report" / EXPERIMENTS[name]).stat().st_size > 0
+        assert (tmp_path / "report" / EXPERIMENTS[name]).with_suffix(".pdf").stat().st_size > 0
 
 
 @pytest.mark.e2e

@@ -33,7 +33,10 @@ hydra:
         seed=0                   the run's seed
         device=cpu               torch device (cuda, cuda:1)
         threads=1                torch intra-op threads, 1 per run (null: torch's default)
-        trainer=smoke|ppo        budget presets; or trainer.generations=, trainer.eval_every=, trainer.progress=false
+        trainer=smoke            a budget preset: smoke (seconds), default, ppo, hppo (each algo picks its own);
+                                 or trainer.generations=, trainer.eval_every=, trainer.progress=false
+        launcher=serial          a sweep's launcher (local, serial, submitit_local, slurm) inside +experiment=,
+                                 which sets local; +launcher=<name> for a -m sweep without an experiment
         +scenario=<name>         a named scenario (below), scenario=<name> inside an experiment
         logger=tensorboard       or wandb (csv by default)
         hydra.run.dir=<dir>      where the run's files go

@@ -13,5 +13,5 @@ algo:
   action: candidates
   greedy_prior: 2.0
   network: mlp              # the MLP over the flat observation and the candidates' features (one layout)
-  obs_norm: false           # true gains about 110 in return on 3 seeds (docs/agents.md); the default once beat_greedy is re-run with it
+  obs_norm: false           # true gains about 110 in return on 3 seeds (docs/agents.md); beat_greedy's 5 seeds were run without it
   epochs: 8
