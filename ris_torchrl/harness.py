@@ -23,13 +23,12 @@ from tensordict import TensorDictBase
 from tqdm import tqdm
 
 from .envs import SystemConfig
-from .method import LearningMethod
+from .method import LearningMethod, method_class
 from .run_directory import RunDirectory
 from .run_files import finish, reference_levels
 from .scenarios import evaluate_test_set
-from .schemas import TrainerSettings
 from .selection import Selection
-from .settings import check_settings, typed
+from .settings import check_settings, trainer_settings, typed
 
 
 class TrainingDiverged(RuntimeError):
@@ -42,7 +41,7 @@ class TrainingRun:
     def __init__(self, cfg: DictConfig, run_dir):
         check_settings(cfg)
         self.cfg, self.system = cfg, SystemConfig.from_config(cfg.env)
-        self.trainer = typed(TrainerSettings, cfg.trainer, "trainer", strict=False)
+        self.trainer = typed(trainer_settings(method_class(cfg.algo)), cfg.trainer, "trainer", strict=False)
         self.directory = RunDirectory(run_dir, cfg)
         self.selection = Selection(self.system, self.trainer, cfg.device)
         seed_processes(cfg.seed)
@@ -108,7 +107,7 @@ class TrainingRun:
         title = progress if self.trainer.progress else None
         summary, rollout, env = self.selection.evaluate(make_policy, self.trainer.eval_seed, title)
         state, cfg = self.directory.state, self.cfg
-        history = state.history or [{"generation": 0, **{f"eval_{k}": v for k, v in summary.items()}}]
+        history = state.history if learned else [{"generation": 0, **{f"eval_{k}": v for k, v in summary.items()}}]
         levels = None
         if learned:  # its selection and the references beside it
             summary["selected_generation"] = state.selected_generation

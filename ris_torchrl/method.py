@@ -109,4 +109,4 @@ def method_class(algo: DictConfig) -> type:
 
 def learns(cls: type) -> bool:
     """Whether the method class trains (a `LearningMethod`) or only acts (``from_config``)."""
-    return isinstance(cls, type) and issubclass(cls, LearningMethod)
+    return issubclass(cls, LearningMethod)

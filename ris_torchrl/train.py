@@ -33,7 +33,7 @@ from .policies.heuristics import GreedySettings
 from .policies.rollout import RolloutSettings
 from .run_files import SUMMARY_NAME, standing
 from .schemas import MethodSettings, ReplayTrainerSettings
-from .settings import trainer_settings, typed, with_settings_added_since
+from .settings import typed, with_settings_added_since
 
 # the schema group's dataclasses by name (conf.SCHEMAS, the names ris-train --help lists)
 SCHEMA_CLASSES = {
@@ -69,8 +69,7 @@ def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     if not learns(cls):
         return run.evaluate_only(cls.from_config(cfg.algo, cfg.seed))
     algo = typed(cls.settings, cfg.algo, "algo")
-    trainer = typed(trainer_settings(cls), cfg.trainer, "trainer", strict=False)
-    return run.train(cls(algo, trainer, run.system, cfg.seed, cfg.device))
+    return run.train(cls(algo, run.trainer, run.system, cfg.seed, cfg.device))
 
 
 def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:

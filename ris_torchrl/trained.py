@@ -19,8 +19,7 @@ from .method import method_class
 from .run_files import REPORTED, finish, read_levels, reference_levels, standing
 from .scenarios import with_overrides
 from .settings import check_settings, with_settings_added_since
-
-EXIT_BAD_INPUT = 2  # as ris-train's: a bad override, or a policy that cannot run there
+from .train import EXIT_BAD_INPUT  # a bad override, or a policy that cannot run there
 
 
 def check_runs_on(cfg: DictConfig, trained: DictConfig) -> None:

@@ -12,8 +12,8 @@ from torchrl.modules import TanhNormal
 
 from .layout import HybridActionLayout
 
-BLOCK = ("dist", "params", "block")
-ONE_SAMPLE = torch.Size()  # the chosen block (..., P), beside the parameters' loc and scale
+BLOCK = ("dist", "params", "block")  # the chosen block (..., P), beside the parameters' loc and scale
+ONE_SAMPLE = torch.Size()  # a single draw (torch's default sample shape)
 
 
 def chosen_block(layout: HybridActionLayout, discrete: torch.Tensor) -> torch.Tensor:
