@@ -228,3 +228,23 @@ def test_a_busy_or_finished_run_directory_is_refused(finished, tmp_path):
     resumed, kept = ris_train.continue_or_refuse(cfg, tmp_path, in_sweep=True)  # interrupted: resumes
     assert resumed.resume == str(tmp_path) and kept is None and cfg.resume is None
     assert math.isfinite(summary["aoi"])
+
+
+def test_a_methods_settings_are_typed_whole_or_refused_naming_the_key():
+    """A method receives its settings as its dataclass: every field from the config, no key of
+    its ``algo.*`` outside the fields (one line naming it); the trainer's keys the method does not
+    read are left out, not refused."""
+    from omegaconf import OmegaConf
+
+    from ris_torchrl.schemas import MethodSettings, TrainerSettings
+    from ris_torchrl.settings import typed
+
+    node = {"name": "mine", "method": "my_project.Mine", "label": "Mine"}
+    assert typed(MethodSettings, OmegaConf.create(node), "algo") == MethodSettings("mine", "my_project.Mine", "Mine")
+    with pytest.raises(ValueError, match=r"^algo\.extra is not a setting: allowed the fields of MethodSettings"):
+        typed(MethodSettings, OmegaConf.create({**node, "extra": 1}), "algo")
+    with pytest.raises(ValueError, match=r"^algo\.label is missing"):
+        typed(MethodSettings, OmegaConf.create({"name": "mine", "method": "my_project.Mine"}), "algo")
+    cfg, _ = compose_and_check("algo=hppo")
+    trainer = typed(TrainerSettings, cfg.trainer, "trainer", strict=False)
+    assert trainer.generations == cfg.trainer.generations and not hasattr(trainer, "batch_size")
