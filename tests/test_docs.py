@@ -240,6 +240,117 @@ def test_every_statistic_on_the_pages_is_in_a_generated_report():
     assert not unknown, "not in any report under docs/results/:\n" + "\n".join(unknown)
 
 
+RECORD = re.compile(r"-\d{4}-\d{2}-\d{2}$")  # docs/results/<experiment>-<date>: a report kept as a dated record
+TUTORIAL_PAGES = sorted(str(page.relative_to(ROOT)) for page in TUTORIALS.glob("*.md"))
+RESULT_PAGES = ["README.md", "docs/index.md", "docs/results.md", "docs/agents.md", *TUTORIAL_PAGES]
+RECORDS_HEADING = "## Dated records"
+
+
+def report_rows(directory: Path) -> dict[str, dict[str, str]]:
+    """A report's rows by method: each summary metric's ``mean ± half-width`` as its table shows it."""
+    from ris_torchrl.report.tables import SUMMARY_COLUMNS, _cell
+
+    rows = {}
+    for row in csv.DictReader((directory / "results.csv").open()):
+        if "algo.name" in row and all(f"{metric}_mean" in row for metric in SUMMARY_COLUMNS):
+            rows[row["algo.name"]] = {
+                metric: _cell(float(row[f"{metric}_mean"]), float(row[f"{metric}_ci95"]), digits)
+                for metric, (_, digits) in SUMMARY_COLUMNS.items()
+            }
+    return rows
+
+
+def test_each_result_has_one_number_and_older_ones_stay_in_the_dated_records():
+    """A method measured on the default scenario by several current sweeps (``compare``,
+    ``beat_greedy``, ``beat_greedy_hppo``) reads the same in each report, and a number of a dated
+    record (``docs/results/<name>-<date>``) that no current report holds appears on the README,
+    the index, results, agents and tutorial pages only under the results page's dated records."""
+    current = {name: report_rows(DOCS / "results" / name) for name in ("compare", "beat_greedy", "beat_greedy_hppo")}
+    for method in {method for rows in current.values() for method in rows}:
+        readings = {name: rows[method] for name, rows in current.items() if method in rows}
+        assert len({json.dumps(values, sort_keys=True) for values in readings.values()}) == 1, (method, readings)
+
+    def intervals(directories) -> set[str]:
+        tables = [table for directory in directories for table in directory.glob("*.md")]
+        return {number for table in tables for number in QUOTED["interval"].findall(table.read_text())}
+
+    reports = [directory for directory in (DOCS / "results").iterdir() if directory.is_dir()]
+    records = [directory for directory in reports if RECORD.search(directory.name)]
+    older = intervals(records) - intervals(set(reports) - set(records))
+    misplaced = []
+    for page in RESULT_PAGES:
+        text = (ROOT / page).read_text()
+        if page == "docs/results.md":
+            before, _, records = text.partition(RECORDS_HEADING)
+            assert records, f"docs/results.md has no {RECORDS_HEADING!r} section"
+            text = before + records[records.find("\n## ") :] if "\n## " in records else before
+        misplaced += [f"{page}: {number}" for number in sorted(older) if number in text]
+    assert not misplaced, "a dated record's number outside the dated records:\n" + "\n".join(misplaced)
+
+
+EXPECTED_OUTPUT = re.compile(
+    r"<!-- expected output: `(?P<command>[^`]+)`, each number within (?P<percent>\d+) % -->\n"
+    r"```text\n(?P<lines>.*?)```",
+    re.S,
+)
+NUMBER = re.compile(r"-?\d+(?:\.\d+)?")
+
+
+def expected_output(page: str) -> tuple[str, float, list[str]]:
+    """A tutorial page's command, the tolerance in % and the lines its output ends with."""
+    found = list(EXPECTED_OUTPUT.finditer((ROOT / page).read_text()))
+    assert len(found) == 1, f"{page}: {len(found)} expected-output blocks, one wanted"
+    match = found[0]
+    return match["command"], float(match["percent"]), match["lines"].splitlines()
+
+
+def shape(line: str) -> str:
+    """A line with its numbers masked and its spacing collapsed."""
+    return " ".join(NUMBER.sub("#", line).split())
+
+
+def prints_like(line: str, printed: str, percent: float) -> bool:
+    """Whether ``printed`` is ``line`` with each number within ``percent`` % (and half a unit of
+    the digit the page shows)."""
+    if shape(line) != shape(printed):
+        return False
+    for shown, value in zip(NUMBER.findall(line), NUMBER.findall(printed), strict=True):
+        half_unit = 0.5 * 10.0 ** -len(shown.partition(".")[2])
+        if abs(float(value) - float(shown)) > percent / 100 * abs(float(shown)) + half_unit:
+            return False
+    return True
+
+
+def test_prints_like_checks_every_number_and_the_words():
+    assert prints_like("AoI  12.17 +- 0.27", "AoI 12.171 +- 0.27", 1)
+    assert not prints_like("AoI  12.17 +- 0.27", "AoI 12.50 +- 0.27", 1)
+    assert not prints_like("AoI  12.17 +- 0.27", "age 12.17 +- 0.27", 1)
+    assert prints_like("return 1.25", "return 1.80", 50) and not prints_like("return 1.25", "return -1.3", 50)
+
+
+def test_every_tutorial_page_states_the_output_of_its_own_script():
+    for page in TUTORIAL_PAGES:
+        command, _, lines = expected_output(page)
+        script = command.split()[1]
+        assert command.startswith("python docs/tutorials/") and script in (ROOT / page).read_text(), page
+        assert lines and (ROOT / script).is_file(), page
+
+
+@pytest.mark.e2e  # each tutorial as its page says to run it: 10-60 s each
+@pytest.mark.parametrize("page", TUTORIAL_PAGES)
+def test_a_tutorial_prints_what_its_page_says(page, tmp_path):
+    command, percent, lines = expected_output(page)
+    arguments = [sys.executable, *shlex.split(command)[1:]]
+    env = {**os.environ, "TMPDIR": str(tmp_path), "OMP_NUM_THREADS": "1"}
+    result = subprocess.run(arguments, cwd=ROOT, capture_output=True, text=True, env=env, timeout=600)
+    assert result.returncode == 0, result.stderr[-2000:]
+    printed = result.stdout.splitlines()
+    for line in lines:
+        like = [out for out in printed if shape(out) == shape(line)]
+        assert like, f"{page}: `{command}` printed no line like {line!r}"
+        assert any(prints_like(line, out, percent) for out in like), f"{page}: {line!r} printed as {like}"
+
+
 def page_commands(page: str) -> list[str]:
     """The shell commands of a page's bash blocks, one per line: comments and optional
     ``[...]`` parts dropped, a chain ``a && b`` reduced to its last command (the install steps)."""

@@ -133,6 +133,27 @@ def test_report_writes_each_seed_and_welch_tests_against_the_reference(tmp_path)
     assert "| a | aoi | +22.00 |" in (tmp_path / "out" / "tests.md").read_text()
 
 
+def test_every_group_is_tested_against_the_reference_not_only_the_first(tmp_path):
+    aoi = {**AOI, ("c", 0): 20.0, ("c", 1): 22.0}
+    sweep = write_sweep(tmp_path / "sweep", aoi=aoi, reference={"algo.name": "b"})
+    report([sweep], tmp_path / "out")
+    rows = list(csv.DictReader((tmp_path / "out" / "tests.csv").open()))
+    assert sorted({row["algo.name"] for row in rows}) == ["a", "c"]
+    assert all(row["reference"] == "b" for row in rows)
+
+
+def test_a_run_directory_joins_a_report_as_the_run_another_experiment_asked_for(tmp_path):
+    """The same settings asked by two experiments are one run: a run of another sweep, given by
+    its directory, fills the run the first sweep lacks, and counts once."""
+    first = write_sweep(tmp_path / "first")  # b, seed 2 started only
+    other = write_sweep(tmp_path / "other", aoi={("b", 2): 12.0}, incomplete=("a", 0))
+    for overrides in (other / "algo=b,seed=2" / ".hydra" / "overrides.yaml",):
+        overrides.write_text(overrides.read_text().replace("+experiment=compare", "+experiment=beat_greedy"))
+    rows = report([first, other / "algo=b,seed=2"], tmp_path / "out")
+    assert "6 of 6 runs finished" in (tmp_path / "out" / "results.md").read_text()
+    assert [(row["algo.name"], row["n"]) for row in rows] == [("b", 3), ("a", 3)]
+
+
 def test_report_refuses_a_reference_outside_its_keys(tmp_path):
     with pytest.raises(ValueError, match="report.reference has 'env.z_min': allowed the report's keys algo.name"):
         report(

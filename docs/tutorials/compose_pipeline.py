@@ -17,7 +17,7 @@ loss, another buffer, your own logging.
    individual and the GA breeds the rest;
 5. the fittest actor (``population.best``) is evaluated greedily.
 
-Run ``python docs/tutorials/compose_pipeline.py`` (about a minute on a CPU) or add ``--quick``.
+Run ``python docs/tutorials/compose_pipeline.py`` (about 15 s on a CPU) or add ``--quick``.
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ no code. The same scenario, two ways:
 A bad value is rejected on construction with a ``ValueError`` naming the field and the allowed
 range (``ris-train`` prints it and exits with status 2).
 
-Run ``python docs/tutorials/custom_scenario.py`` (about 20 s on a CPU) or add ``--quick``.
+Run ``python docs/tutorials/custom_scenario.py`` (about 15 s on a CPU) or add ``--quick``.
 """
 
 from __future__ import annotations
@@ -63,17 +63,20 @@ def from_cli(run_dir: Path) -> dict:
     return json.loads((run_dir / "summary.json").read_text())
 
 
-def from_python(n_slots: int = 24, episodes: int = 2, seed: int = 12345) -> dict:
+EVAL_SEED = 12345  # ris-train's trainer.eval_seed: the episodes every reported figure uses
+
+
+def from_python(n_slots: int = 24, episodes: int = 2, seed: int = EVAL_SEED) -> dict:
     """Route 2: the scenario as a ``SystemConfig``, Greedy evaluated as ``ris-train`` does
-    (the smoke trainer: 2 episodes of 24 slots on the evaluation seed 12345)."""
+    (the smoke trainer: 2 episodes of 24 slots on the evaluation seed)."""
     config = SystemConfig(**SCENARIO, n_slots=n_slots)
     summary, _, _ = evaluate(GreedyPolicy, config, episodes, seed)
     return summary
 
 
-def compare(run_dir: Path, *, episodes: int, n_slots: int, seed: int = 0) -> dict:
+def compare(run_dir: Path, *, episodes: int, n_slots: int, seed: int = EVAL_SEED) -> dict:
     """Greedy on the default scenario, the custom one and the custom one without its RISs
-    (phase controller ``off``); saves the trajectories."""
+    (phase controller ``off``), on the evaluation episodes of ``ris-train``; saves the trajectories."""
     custom = SystemConfig(**SCENARIO, n_slots=n_slots)
     results = {}
     for name, system in (

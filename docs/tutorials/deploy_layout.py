@@ -10,7 +10,7 @@ layout it never saw, with another number of devices.
    evaluated with `ris_torchrl.evaluation.evaluate` on a `SystemConfig` of your layout.
 
 Run ``python docs/tutorials/deploy_layout.py`` (the experiment's budget: about 20-30 minutes on one
-CPU core), or ``--quick`` for the whole path in about a minute (a few generations of small episodes:
+CPU core), or ``--quick`` for the whole path in about 20 s (a few generations of small episodes:
 the policy is then still Greedy's).
 """
 
@@ -90,6 +90,6 @@ def main(out: str | Path | None = None, *, quick: bool = False) -> dict:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=None, help="output directory (default: a temporary one)")
-    parser.add_argument("--quick", action="store_true", help="a minute instead of the experiment's budget")
+    parser.add_argument("--quick", action="store_true", help="about 20 s instead of the experiment's budget")
     args = parser.parse_args()
     main(args.out, quick=args.quick)

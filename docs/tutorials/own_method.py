@@ -11,7 +11,7 @@ directory of your own:
 ``ris-train`` finds the YAML on Hydra's search path (``hydra.searchpath=[file://my_project/conf]``)
 and imports the class from ``PYTHONPATH``. Run ``python docs/tutorials/own_method.py`` (two seeds
 of the default budget: about 5 minutes each on one core) or ``--quick`` (the whole path in
-about a minute).
+about 25 s).
 """
 
 from __future__ import annotations
@@ -67,6 +67,6 @@ def main(out: str | Path | None = None, *, quick: bool = False) -> dict:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=None, help="output directory (default: a temporary one)")
-    parser.add_argument("--quick", action="store_true", help="a minute instead of the default budget")
+    parser.add_argument("--quick", action="store_true", help="about 25 s instead of the default budget")
     args = parser.parse_args()
     main(args.out, quick=args.quick)

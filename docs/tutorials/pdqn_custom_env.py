@@ -10,12 +10,10 @@ The recipe, in a plain TorchRL loop:
 4. learn with ``PDQNLoss`` through a ``Learner`` (the update step of ``ris-train``): two Adam
    optimisers, soft target updates, the new priorities written back, beta annealed to 1.
 
-Run ``python docs/tutorials/pdqn_custom_env.py --frames 20000`` (72 s on one CPU core, measured
-2026-12-24; random actions score about -1.3); add ``--multipass`` for MP-DQN. It prints the
-episode returns as it learns and ends with the greedy return over 20 episodes: 1.25 at the default
-seed 0 (2026-12-24). On 2026-12-13 the same run reached 1.73 and 1.64 with ``--seed 1`` and
-``--seed 2`` but stayed at -1.54 with seed 0: one run of a small task can fail, so compare
-methods over seeds.
+Run ``python docs/tutorials/pdqn_custom_env.py --frames 20000`` (about a minute on one CPU core;
+random actions score about -1.3); add ``--multipass`` for MP-DQN. It prints the episode returns
+as it learns and ends with the greedy return over 20 episodes: 1.25 at the default seed 0, and
+1.74, 1.64, 2.06, 1.81 with ``--seed 1`` to ``--seed 4`` (2026-12-24, 52-60 s each).
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@
    ``results.md`` (mean ± 95 % confidence half-width across seeds, and the runs still missing)
    and the figures as PNG and PDF.
 
-Run ``python docs/tutorials/reproduce.py`` for the smoke variant of ``phases`` (a minute),
+Run ``python docs/tutorials/reproduce.py`` for the smoke variant of ``phases`` (about 20 s),
 ``--experiment smoke/compare`` for another smoke variant, ``--experiment compare`` for the real
 one (about 40 minutes on 2 CPU cores, measured 2026-12-12), ``--launcher serial`` to run in this process one run after
 another, ``--launcher slurm`` on a SLURM cluster.

@@ -6,7 +6,7 @@
 3. draw a curve of your own from ``metrics.csv`` and look at the two plots of the run,
    ``convergence.png`` and ``trajectory.png``.
 
-Run ``python docs/tutorials/train_cli.py`` (about a minute on a CPU: 10 generations of the smoke
+Run ``python docs/tutorials/train_cli.py`` (about 10 s on a CPU: 10 generations of the smoke
 trainer), ``--quick`` for a few seconds of training (2 generations of a tiny problem), ``--show`` to open the plots. The
 paper-scale run is ``ris-train algo=ipdqn`` (trainer ``default``).
 """

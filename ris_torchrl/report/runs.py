@@ -90,11 +90,19 @@ def parse_overrides(overrides: list[str]) -> dict[str, list[str]]:
 
 
 def sweep_config(sweep_dir: Path) -> DictConfig:
-    """The composed config of a sweep (``multirun.yaml``, written by Hydra when the sweep starts)."""
+    """The composed config of a sweep (``multirun.yaml``, written by Hydra when the sweep starts),
+    or of a run directory given on its own (its ``config.yaml``)."""
     file = Path(sweep_dir) / "multirun.yaml"
+    if not file.is_file() and is_run_directory(Path(sweep_dir)):
+        file = Path(sweep_dir) / "config.yaml"
     if not file.is_file():
-        raise FileNotFoundError(f"{file} not found: pass the directory of a `ris-train -m` sweep")
+        raise FileNotFoundError(f"{file} not found: pass the directory of a `ris-train -m` sweep or of one of its runs")
     return OmegaConf.load(file)
+
+
+def is_run_directory(directory: Path) -> bool:
+    """A run of a sweep given on its own: its overrides and config, no ``multirun.yaml``."""
+    return not (directory / "multirun.yaml").is_file() and (directory / ".hydra" / "overrides.yaml").is_file()
 
 
 def expected_runs(sweep_dir: Path) -> list[dict[str, str]]:
@@ -149,18 +157,38 @@ def finished_runs(sweep_dir: Path) -> tuple[list[Run], dict[Path, str]]:
     return runs, broken
 
 
+def run_settings(overrides: dict[str, str]) -> dict[str, str]:
+    """What identifies a run across sweeps: its overrides less the experiment that asked for it
+    (the same settings asked by two experiments, e.g. AO-IPDQN in ``compare`` and ``beat_greedy``,
+    are one run)."""
+    return {k: v for k, v in overrides.items() if k != "+experiment"}
+
+
+def same_run(asked: dict[str, str], overrides: dict[str, str]) -> bool:
+    """Whether a run of ``overrides`` is the run ``asked``, whichever experiment asked for each."""
+    return asks_for(run_settings(asked), overrides)
+
+
+def asked_runs(directory: Path) -> list[dict[str, str]]:
+    """The runs a sweep asked for; a run directory given on its own (no ``multirun.yaml``) asked
+    for itself."""
+    if is_run_directory(directory):
+        return [run_overrides(directory / ".hydra" / "overrides.yaml")]
+    return expected_runs(directory)
+
+
 def collect(
     sweep_dirs: list[Path],
 ) -> tuple[list[Run], list[dict[str, str]], list[dict[str, str]], dict[Path, str]]:
-    """Finished runs of one or more sweeps, the runs they asked for that no sweep has finished
-    (or whose files cannot be read), all the runs they asked for (each once: sweeps run in parts
-    may ask for the same run), and the unreadable runs with the reason."""
+    """Finished runs of one or more sweeps or run directories, the runs they asked for that none
+    has finished (or whose files cannot be read), all the runs they asked for (each once: sweeps
+    run in parts, or two experiments, may ask for the same run, `same_run`; a run asked with more
+    overrides than an earlier one is that run), and the unreadable runs with the reason."""
     runs, asked, broken = [], [], {}
     for sweep_dir in sweep_dirs:
         done, unreadable = finished_runs(sweep_dir)
         broken.update(unreadable)
-        asked += [run for run in expected_runs(sweep_dir) if run not in asked]
+        asked += [run for run in asked_runs(Path(sweep_dir)) if not any(same_run(other, run) for other in asked)]
         runs += done
-    finished = [run.overrides for run in runs]
-    missing = [run for run in asked if not any(asks_for(run, other) for other in finished)]
+    missing = [run for run in asked if not any(same_run(run, other.overrides) for other in runs)]
     return runs, missing, asked, broken

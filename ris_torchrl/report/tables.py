@@ -202,9 +202,9 @@ def welch_rows(summaries: dict[tuple, dict[str, dict]], keys: list[str], referen
             continue
         for metric, values in metrics.items():
             baseline = summaries[other][metric]
-            reference = {"reference": ", ".join(map(format_value, other)), "metric": metric}
+            against = {"reference": ", ".join(map(format_value, other)), "metric": metric}
             counts = {"n": values["n"], "n_reference": baseline["n"]}
-            rows.append({**dict(zip(keys, group)), **reference, **counts, **welch(values, baseline)})
+            rows.append({**dict(zip(keys, group)), **against, **counts, **welch(values, baseline)})
     return rows
 
 

@@ -1,3 +1,0 @@
-- algo=ipdqn
-- seed=0
-- +experiment=beat_greedy

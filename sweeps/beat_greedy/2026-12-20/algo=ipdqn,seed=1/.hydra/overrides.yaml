@@ -1,3 +1,0 @@
-- algo=ipdqn
-- seed=1
-- +experiment=beat_greedy

@@ -1,3 +1,0 @@
-- algo=ipdqn
-- seed=2
-- +experiment=beat_greedy

@@ -1,3 +1,0 @@
-- algo=ipdqn
-- seed=3
-- +experiment=beat_greedy

@@ -1,3 +1,0 @@
-- algo=ipdqn
-- seed=4
-- +experiment=beat_greedy

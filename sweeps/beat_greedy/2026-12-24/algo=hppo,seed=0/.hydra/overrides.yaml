@@ -1,3 +1,0 @@
-- algo=hppo
-- seed=0
-- +experiment=beat_greedy

@@ -1,3 +1,0 @@
-- algo=hppo
-- seed=1
-- +experiment=beat_greedy

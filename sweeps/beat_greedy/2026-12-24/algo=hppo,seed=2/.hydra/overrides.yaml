@@ -1,3 +1,0 @@
-- algo=hppo
-- seed=2
-- +experiment=beat_greedy

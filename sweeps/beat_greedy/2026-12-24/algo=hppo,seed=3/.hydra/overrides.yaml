@@ -1,3 +1,0 @@
-- algo=hppo
-- seed=3
-- +experiment=beat_greedy

@@ -1,3 +1,0 @@
-- algo=hppo
-- seed=4
-- +experiment=beat_greedy
