@@ -11,6 +11,7 @@ from pathlib import Path
 
 import yaml
 
+from . import portable
 from .conf import METHODS_RESOLVER, SCHEMAS, SYSTEM_SCHEMA, method_lines
 
 
@@ -46,6 +47,8 @@ def ris_train() -> None:
     if any(arg in ("-h", "--help") for arg in sys.argv[1:]):
         print(train_help())
         return
+    if portable.asked(sys.argv[1:]):
+        portable.pin()  # before torch loads, here and in the sweep's worker processes
     from .train import cli
 
     cli()

@@ -10,6 +10,7 @@ import subprocess
 from pathlib import Path
 
 from . import __version__
+from .portable import pinned
 
 SOURCE = Path(__file__).resolve().parent
 
@@ -45,10 +46,11 @@ def cpu_model(cpuinfo: Path = Path("/proc/cpuinfo")) -> str:
 
 def machine() -> str:
     """The CPU model and the vector path torch's kernels dispatch to (``AVX512``, ``AVX2``, ...):
-    the two that decide whether a CPU run regenerates bit for bit elsewhere."""
+    the two that decide whether a CPU run regenerates bit for bit elsewhere; ``portable`` where
+    the code paths are pinned (`ris_torchrl.portable`)."""
     import torch
 
-    return f"{cpu_model()}, {torch.backends.cpu.get_cpu_capability()}"
+    return f"{cpu_model()}, {torch.backends.cpu.get_cpu_capability()}" + (", portable" if pinned() else "")
 
 
 def provenance() -> dict[str, str]:

@@ -64,6 +64,7 @@ class TopSettings:
 
     seed: int = setting(SEED)
     threads: int | None = setting(nullable(integer(1, 1024)))
+    portable: bool = setting(BOOLEAN)
 
 
 @dataclass

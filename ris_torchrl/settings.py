@@ -80,4 +80,6 @@ def with_settings_added_since(cfg: DictConfig) -> DictConfig:
         for key, value in OmegaConf.to_container(OmegaConf.structured(SystemConfig)).items():
             if key not in cfg.env:
                 cfg.env[key] = value
+    with open_dict(cfg):
+        cfg.portable = cfg.get("portable", False)  # added 2026-12-24; runs before it were not pinned
     return cfg

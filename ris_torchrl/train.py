@@ -23,7 +23,7 @@ from hydra.core.hydra_config import HydraConfig
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-from . import checkpoint, conf
+from . import checkpoint, conf, portable
 from .augmentation import SymmetricSettings
 from .envs import SystemConfig
 from .harness import TrainingDiverged, TrainingRun
@@ -164,6 +164,7 @@ def main(cfg: DictConfig) -> None:
     matplotlib.use("Agg")  # files only, no display
     try:
         cfg, run_dir = resolve_resume(cfg)
+        portable.check(cfg.portable)
         if cfg.threads:
             torch.set_num_threads(cfg.threads)
         in_sweep = HydraConfig.get().mode == RunMode.MULTIRUN

@@ -13,6 +13,7 @@ defaults:
 seed: 0
 device: cpu
 threads: 1              # torch intra-op threads; 1 per run (benchmarks/threads.py: 2 threads gain 1.5x idle but lose 6x beside one busy process); null: torch's default
+portable: false          # true: the same numbers on any x86-64 CPU with AVX2 (MKL and ATen pinned; command line only)
 resume: null             # a run directory (or checkpoint file) to continue
 
 hydra:
@@ -33,6 +34,7 @@ hydra:
         seed=0                   the run's seed
         device=cpu               torch device (cuda, cuda:1)
         threads=1                torch intra-op threads, 1 per run (null: torch's default)
+        portable=true            the same numbers on any x86-64 CPU with AVX2 (on the command line)
         trainer=smoke            a budget preset: smoke (seconds), default, ppo, hppo (each algo picks its own);
                                  or trainer.generations=, trainer.eval_every=, trainer.progress=false
         launcher=serial          a sweep's launcher (local, serial, submitit_local, slurm) inside +experiment=,
