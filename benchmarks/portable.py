@@ -20,7 +20,7 @@ from pathlib import Path
 def seconds_per_generation(algo: str, generations: int, portable: bool) -> float:
     """One ``ris-train`` run's mean collection + update seconds per generation."""
     run_dir = Path(tempfile.mkdtemp(prefix="portable-bench-"))
-    command = [sys.executable, "-c", "from ris_torchrl.cli import ris_train; ris_train()", f"algo={algo}", "seed=0"]
+    command = [str(Path(sys.executable).parent / "ris-train"), f"algo={algo}", "seed=0"]
     command += [f"trainer.generations={generations}", "trainer.progress=false", f"portable={str(portable).lower()}"]
     subprocess.run([*command, f"hydra.run.dir={run_dir}"], check=True, capture_output=True)
     with (run_dir / "metrics.csv").open() as stream:

@@ -189,9 +189,7 @@ def test_readme_table_is_the_beat_greedy_report():
     """Each row of the README's results table is its method's row of the committed
     ``+experiment=beat_greedy`` report (docs/results/beat_greedy/results.csv), value for value,
     and the table has every method of that experiment."""
-    from ris_torchrl.report.tables import SUMMARY_COLUMNS, _cell
-
-    report = {row["algo.name"]: row for row in csv.DictReader((ROOT / "docs/results/beat_greedy/results.csv").open())}
+    report = report_rows(DOCS / "results" / "beat_greedy")
     section = (ROOT / "README.md").read_text().split("## Results")[1].split("## ")[0]
     rows = [line for line in section.splitlines() if line.startswith("| ") and "`" in line]
     shown = {}
@@ -199,10 +197,7 @@ def test_readme_table_is_the_beat_greedy_report():
         cells = [cell.strip().strip("*") for cell in line.strip("|").split("|")]
         algo = re.search(r"`(\w+)", cells[0]).group(1)
         expected = report[algo]
-        assert cells[1] == expected["n"], algo
-        for cell, metric in zip(cells[2:], ("aoi", "energy_per_slot", "return"), strict=True):
-            digits = SUMMARY_COLUMNS[metric][1]
-            assert cell == _cell(float(expected[f"{metric}_mean"]), float(expected[f"{metric}_ci95"]), digits), algo
+        assert cells[1:] == [expected[key] for key in ("n", "aoi", "energy_per_slot", "return")], algo
         shown[algo] = line
     experiment = yaml.safe_load((ROOT / "ris_torchrl/conf/experiment/beat_greedy.yaml").read_text())
     assert sorted(shown) == sorted(report) == sorted(experiment["hydra"]["sweeper"]["params"]["algo"].split(","))
@@ -247,13 +242,14 @@ RECORDS_HEADING = "## Dated records"
 
 
 def report_rows(directory: Path) -> dict[str, dict[str, str]]:
-    """A report's rows by method: each summary metric's ``mean ± half-width`` as its table shows it."""
+    """A report's rows by method: its seeds (``n``) and each summary metric's ``mean ± half-width``
+    as its table shows it."""
     from ris_torchrl.report.tables import SUMMARY_COLUMNS, _cell
 
     rows = {}
     for row in csv.DictReader((directory / "results.csv").open()):
         if "algo.name" in row and all(f"{metric}_mean" in row for metric in SUMMARY_COLUMNS):
-            rows[row["algo.name"]] = {
+            rows[row["algo.name"]] = {"n": row["n"]} | {
                 metric: _cell(float(row[f"{metric}_mean"]), float(row[f"{metric}_ci95"]), digits)
                 for metric, (_, digits) in SUMMARY_COLUMNS.items()
             }
@@ -281,9 +277,9 @@ def test_each_result_has_one_number_and_older_ones_stay_in_the_dated_records():
     for page in RESULT_PAGES:
         text = (ROOT / page).read_text()
         if page == "docs/results.md":
-            before, _, records = text.partition(RECORDS_HEADING)
-            assert records, f"docs/results.md has no {RECORDS_HEADING!r} section"
-            text = before + records[records.find("\n## ") :] if "\n## " in records else before
+            before, _, section = text.partition(RECORDS_HEADING)
+            assert section, f"docs/results.md has no {RECORDS_HEADING!r} section"
+            text = before + section[section.find("\n## ") :] if "\n## " in section else before
         misplaced += [f"{page}: {number}" for number in sorted(older) if number in text]
     assert not misplaced, "a dated record's number outside the dated records:\n" + "\n".join(misplaced)
 

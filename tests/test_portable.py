@@ -4,8 +4,10 @@ another vector path (`ris_torchrl.portable`); every checkpoint tensor compared b
 from __future__ import annotations
 
 import os
+import runpy
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import torch
@@ -13,14 +15,14 @@ import yaml
 
 from ris_torchrl import portable
 
+RIS_TRAIN = Path(sys.executable).parent / "ris-train"
 RUN = ["algo=ipdqn", "seed=0", "trainer=smoke", "trainer.generations=2", "trainer.progress=false"]
 
 
 def train(run_dir, *overrides: str, env: dict | None = None, sweep: bool = False):
     """``ris-train`` in its own process (a one-run ``-m`` sweep with ``sweep``); the checkpoint."""
     where = [f"hydra.sweep.dir={run_dir}", "hydra.sweep.subdir=run"] if sweep else [f"hydra.run.dir={run_dir}"]
-    command = [sys.executable, "-c", "from ris_torchrl.cli import ris_train; ris_train()"]
-    command += (["-m", "+launcher=serial"] if sweep else []) + RUN + list(overrides) + where
+    command = [str(RIS_TRAIN), *(["-m", "+launcher=serial"] if sweep else []), *RUN, *overrides, *where]
     done = subprocess.run(command, capture_output=True, text=True, env={**os.environ, **(env or {})}, timeout=600)
     assert done.returncode == 0, done.stderr[-3000:]
     return torch.load((run_dir / "run" if sweep else run_dir) / "checkpoint.pt", weights_only=False)
@@ -89,9 +91,6 @@ def test_a_run_regenerates_bit_for_bit_and_with_portable_under_another_vector_pa
 def test_first_difference_names_the_first_operation_whose_result_differs(tmp_path, capsys):
     """tools/first_difference.py: two records of the same computation agree; where one input is
     nudged in its last bit, the first differing line is the operation that reads it."""
-    import runpy
-    from pathlib import Path
-
     tool = runpy.run_path(str(Path(__file__).parents[1] / "tools" / "first_difference.py"))
 
     def run(out, nudge: float) -> None:

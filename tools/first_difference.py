@@ -63,8 +63,11 @@ class OperationRecorder(TorchDispatchMode):
 
 def record(out: Path, overrides: list[str], stack_at: int | None) -> None:
     """Run ``ris-train overrides`` in this process (one thread) under the recorder."""
+    from ris_torchrl import portable
     from ris_torchrl.cli import ris_train
 
+    if portable.asked(overrides):  # torch has loaded: pinning now would leave MKL on its own path
+        raise SystemExit(f"set the variables on the command line instead of portable=true: {portable.PINNED}")
     run_dir = tempfile.mkdtemp(prefix="first-difference-")
     sys.argv = ["ris-train", *overrides, "threads=1", "trainer.progress=false", f"hydra.run.dir={run_dir}"]
     with out.open("w") as stream, OperationRecorder(stream, stack_at):
