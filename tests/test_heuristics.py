@@ -251,3 +251,23 @@ def test_toward_device_rule_charges_the_slot_minus_the_upload_time_after_the_mov
     above_0 = 1.0 - tau_by_hand([110.0, 0.0], [110.0, 0.0])
     assert blocks == [pytest.approx([10.0, 0.0, above_0], abs=1e-5), [20.0, 0.0, 1.0]]
     assert rule(torch.tensor([100.0, 0.0]), torch.zeros(2)).view(2, 3)[:, 2].tolist() == [1.0, 1.0]
+
+
+@pytest.mark.parametrize("per_env", [False, True])
+def test_each_devices_own_upload_time_is_the_diagonal_of_the_whole_table(per_env):
+    """own_upload_time evaluates device n at its own points only: the same numbers, bit for bit,
+    as the (P, N) table of every device at every point, read at device n's column."""
+    from ris_torchrl.policies.heuristics import own_upload_time, upload_time
+
+    config = SystemConfig(ris_positions=[[50.0, 50.0, 10.0], [150.0, 150.0, 10.0]])
+    generator = torch.Generator().manual_seed(0)
+    devices = torch.rand(4, config.n_devices, 2, generator=generator) * 200.0
+    ris = torch.tensor(config.ris_positions)
+    if per_env:  # each system its own RISs, as with env.resample_ris
+        ris = ris + torch.rand(4, 1, 1, generator=generator) * 20.0
+    points = torch.rand(4, config.n_devices, 3, 2, generator=generator) * 200.0  # 3 points per device
+    own = own_upload_time(config, devices, ris, points, 2.0)
+    assert own.shape == (4, config.n_devices, 3)
+    for k in range(3):
+        table = upload_time(config, devices, ris, points[:, :, k], 2.0)  # (4, P = N, N)
+        assert torch.equal(own[..., k], table.diagonal(dim1=-2, dim2=-1))

@@ -36,6 +36,16 @@ def upload_time(
     return margin * cfg.z_min / mean_rate(cfg, device_positions, ris_positions, position)
 
 
+def own_upload_time(
+    cfg, device_positions: torch.Tensor, ris_positions: torch.Tensor, points: torch.Tensor, margin: float
+) -> torch.Tensor:
+    """tau_n (..., N, P), s, of each device n from each of its own points ``points`` (..., N, P, 2)
+    only (`upload_time` with the device axis a batch axis: N times fewer channels than the whole
+    (P, N) table of every device at every point). ``ris_positions``: (R, 3), or (..., R, 3) per system."""
+    ris = ris_positions if ris_positions.dim() == 2 else ris_positions[..., None, :, :]
+    return upload_time(cfg, device_positions[..., None, :], ris, points, margin)[..., 0]
+
+
 def can_upload(cfg, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
     """Whether each device can upload within the slot with the energy in its buffer."""
     return (upload_time <= cfg.t_d) & (energy >= upload_time * cfg.p_d)
@@ -187,6 +197,12 @@ class GreedyPolicy(_HeuristicPolicy):
     def _upload_time(self, position: torch.Tensor) -> torch.Tensor:
         return upload_time(self.config, self.env.device_positions, self.env.ris_positions, position, self.margin)
 
+    def _own_upload_time(self, points: torch.Tensor) -> torch.Tensor:
+        """Each device's upload time (..., N) from its own point ``points`` (..., N, 2)."""
+        env = self.env
+        tau = own_upload_time(self.config, env.device_positions, env.ris_positions, points[..., None, :], self.margin)
+        return tau[..., 0]
+
     def _can_upload(self, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
         return can_upload(self.config, upload_time, energy)
 
@@ -198,7 +214,7 @@ class GreedyPolicy(_HeuristicPolicy):
         if not self.ris_waypoint or cfg.phase == "off":
             return devices
         ris = serving_ris(with_height(devices, 0.0), env.ris_positions[..., None, :, :])[..., :2]
-        from_ris = self._can_upload(self._upload_time(ris).diagonal(dim1=-2, dim2=-1), energy)
+        from_ris = self._can_upload(self._own_upload_time(ris), energy)
         nearer = distance(ris, position[..., None, :]) < distance(devices, position[..., None, :])
         return torch.where((from_ris & nearer)[..., None], ris, devices)
 
@@ -217,7 +233,7 @@ class GreedyPolicy(_HeuristicPolicy):
         ``waypoints`` (..., N, 2) of `waypoints`."""
         cfg, env = self.config, self.env
         unavailable = torch.full_like(aoi, -1.0)
-        overhead = self._upload_time(env.device_positions).diagonal(dim1=-2, dim2=-1)
+        overhead = self._own_upload_time(env.device_positions)
         ready = self._can_upload(overhead, energy)
         priority = self.target_priority(position, aoi, waypoints)
         target = torch.where(ready | ~ready.any(-1, keepdim=True), priority, unavailable).argmax(-1)
@@ -262,7 +278,7 @@ class GreedyCandidates(nn.Module):
         greedy_device, greedy_move, greedy_delta = greedy.decide(position, tensordict["aoi"], energy, waypoints)
         greedy_params = action_params(self.env, greedy_device, position, greedy_move, greedy_delta)
         moves = (waypoints - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)
-        tau = greedy._upload_time(position[..., None, :] + moves).diagonal(dim1=-2, dim2=-1)  # (..., N)
+        tau = greedy._own_upload_time(position[..., None, :] + moves)  # (..., N)
         delta = charging_time(cfg, tau, greedy._can_upload(tau, energy))
         devices = torch.arange(cfg.n_devices, device=position.device).expand_as(tau)
         per_device = action_params(self.env, devices, position[..., None, :], moves, delta)
@@ -294,8 +310,8 @@ class TowardDeviceRule(nn.Module):
         """The K blocks (a_x, a_y, delta) for a UAV at ``position`` with device buffers ``energy``."""
         cfg = self.config
         toward = (self.devices - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)  # (..., K, 2)
-        tau = upload_time(cfg, self.devices, self.ris, position[..., None, :] + toward, self.margin)
-        tau = tau.diagonal(dim1=-2, dim2=-1)  # device k's upload time after flying toward k
+        points = (position[..., None, :] + toward)[..., None, :]  # device k's, after flying toward k
+        tau = own_upload_time(cfg, self.devices, self.ris, points, self.margin)[..., 0]
         delta = charging_time(cfg, tau, can_upload(cfg, tau, energy))
         block_move = toward if cfg.move_frame == "absolute" else torch.zeros_like(toward)
         return torch.cat([block_move, delta[..., None]], -1).flatten(-2)

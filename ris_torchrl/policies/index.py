@@ -17,7 +17,7 @@ import math
 
 import torch
 
-from .heuristics import GreedyPolicy, upload_time
+from .heuristics import GreedyPolicy, own_upload_time
 
 
 class IndexPolicy(GreedyPolicy):
@@ -38,9 +38,7 @@ class IndexPolicy(GreedyPolicy):
         limit = steps * cfg.a_max  # k moves go at most k a_max along each axis
         offset = (waypoints - position[..., None, :])[..., None, :]  # (..., N, 1, 2)
         path = position[..., None, None, :] + offset.clamp(-limit, limit)  # (..., N, K, 2)
-        # each device on its own path only: the device axis is a batch axis of the mean channel
-        ris = env.ris_positions if env.ris_positions.dim() == 2 else env.ris_positions[..., None, :, :]
-        own = upload_time(cfg, env.device_positions[..., None, :], ris, path, self.margin)[..., 0]  # (..., N, K)
+        own = own_upload_time(cfg, env.device_positions, env.ris_positions, path, self.margin)  # (..., N, K)
         return torch.where(own <= cfg.t_d, steps.T, torch.full_like(own, reach + 1.0)).amin(-1)
 
     def target_priority(self, position, aoi, waypoints) -> torch.Tensor:
