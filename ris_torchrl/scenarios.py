@@ -67,28 +67,29 @@ def held_out_layouts(cfg: DictConfig) -> dict[str, list[str]]:
     return {f"layout{seed}": [*FIXED_LAYOUT, f"env.layout_seed={seed}"] for seed in seeds}
 
 
-def shifted_sets(cfg: DictConfig) -> dict[str, list[str]]:
-    """The shifted test sets ``cfg.test.shifted`` names, ``test.layouts`` fixed instances each:
-    ``ris_elsewhere<seed>``, the held-out layout of ``seed`` with its one RIS at a point drawn
-    uniformly over the area (height kept) by Python's ``random.Random(seed + 3000)``;
-    ``clustered<seed>`` and ``mixed<seed>``, the layouts of that kind (``env.layout``) of seeds
-    ``first_layout + 1000 + i`` and ``first_layout + 2000 + i``."""
+def shifted_sets(cfg: DictConfig) -> dict[str, dict[str, list[str]]]:
+    """The shifted test sets ``cfg.test.shifted`` names, each ``{instance: overrides of the run's
+    config}`` with ``test.layouts`` fixed instances: ``ris_elsewhere<seed>``, the held-out layout
+    of ``seed`` with its one RIS at a point drawn uniformly over the area (height kept) by
+    Python's ``random.Random(seed + 3000)``; ``clustered<seed>`` and ``mixed<seed>``, the layouts
+    of that kind (``env.layout``) of seeds ``first_layout + 1000 + i`` and ``first_layout + 2000 + i``."""
     test = cfg.get("test")
     if not test or not test.get("shifted"):
         return {}
     first, count, sets = test.first_layout, test.layouts, {}
     for name in test.shifted:
+        instances = sets[name] = {}
         if name == "ris_elsewhere":
             height = cfg.env.ris_positions[0][2]
             for seed in range(first, first + count):
                 draw = random.Random(seed + 3000)
                 x, y = draw.uniform(0.0, cfg.env.x_max), draw.uniform(0.0, cfg.env.y_max)
                 overrides = [f"env.layout_seed={seed}", f"env.ris_positions=[[{x:.1f},{y:.1f},{height}]]"]
-                sets[f"ris_elsewhere{seed}"] = [*FIXED_LAYOUT, *overrides]
+                instances[f"ris_elsewhere{seed}"] = [*FIXED_LAYOUT, *overrides]
         else:
             start = first + (1000 if name == "clustered" else 2000)
             for seed in range(start, start + count):
-                sets[f"{name}{seed}"] = [*FIXED_LAYOUT, f"env.layout={name}", f"env.layout_seed={seed}"]
+                instances[f"{name}{seed}"] = [*FIXED_LAYOUT, f"env.layout={name}", f"env.layout_seed={seed}"]
     return sets
 
 
@@ -99,7 +100,8 @@ def test_set(cfg: DictConfig) -> dict[str, list[str]]:
     if not cfg.get("test"):
         return {}
     suite = {name: [*FIXED_LAYOUT, f"scenario={name}"] for name in cfg.test.scenarios}
-    return {**held_out_layouts(cfg), **suite, **shifted_sets(cfg)}
+    shifted = {name: overrides for instances in shifted_sets(cfg).values() for name, overrides in instances.items()}
+    return {**held_out_layouts(cfg), **suite, **shifted}
 
 
 HELD_OUT, SUITE = "held-out layouts", "suite"  # the parts of a test set besides the shifted sets
@@ -107,16 +109,9 @@ HELD_OUT, SUITE = "held-out layouts", "suite"  # the parts of a test set besides
 
 def test_parts(cfg: DictConfig) -> dict[str, str]:
     """Each test scenario's part of the test set: `HELD_OUT`, `SUITE`, or its shifted set's name."""
-    held_out, shifted = held_out_layouts(cfg), shifted_sets(cfg)
-    parts = {}
-    for name in test_set(cfg):
-        if name in held_out:
-            parts[name] = HELD_OUT
-        elif name in shifted:
-            parts[name] = name.rstrip("0123456789")
-        else:
-            parts[name] = SUITE
-    return parts
+    shifted = {name: part for part, instances in shifted_sets(cfg).items() for name in instances}
+    held_out = held_out_layouts(cfg)
+    return {name: HELD_OUT if name in held_out else shifted.get(name, SUITE) for name in test_set(cfg)}
 
 
 def evaluate_test_set(

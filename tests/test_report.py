@@ -366,3 +366,32 @@ def test_the_gap_table_measures_every_method_from_the_best_return_any_of_them_re
     assert summaries["a"]["runs"] == 2 and summaries[name]["worst_layout_gap_percent"] == pytest.approx(100 * 5 / 90)
     write_gap(rows, tmp_path / "out")
     assert "| rollout over a (horizon 120, 4 samples) | 1 |" in (tmp_path / "out" / "gap.md").read_text()
+    assert summaries["a"]["shifted_gap_percent"] == {}  # no shifted set in this test set
+
+
+def test_the_gap_table_summarises_each_shifted_test_set(tmp_path):
+    """With test.shifted, each shifted set's mean gap gets a column of its own (and an entry in
+    gap.json), from that set's instances only."""
+    from ris_torchrl.report.gap import gap_rows, method_summaries, write_gap
+    from ris_torchrl.report.runs import Run
+
+    test = {"layouts": 1, "first_layout": 1000, "scenarios": [], "shifted": ["clustered", "mixed"]}
+
+    def run(name, returns):
+        directory = tmp_path / name
+        directory.mkdir()
+        config = OmegaConf.create({"algo": {"name": name}, "env": {"n_devices": 10}, "test": test})
+        (directory / "config.yaml").write_text(OmegaConf.to_yaml(config))
+        entry = lambda ret: {"policy": {"return": ret, "aoi": 10.0, "energy_per_slot": 1.0, "decision_ms": 1.0}}  # noqa: E731
+        scenarios = ("layout1000", "clustered2000", "mixed3000")
+        (directory / "test.json").write_text(json.dumps({k: entry(r) for k, r in zip(scenarios, returns)}))
+        return Run(directory, {}, config, {})
+
+    rows = gap_rows([run("a", (-100, -200, -300)), run("b", (-110, -100, -200))])
+    summaries = {s["method"]: s for s in method_summaries(rows)}
+    assert summaries["a"]["shifted_gap_percent"] == {"clustered": pytest.approx(100.0), "mixed": pytest.approx(50.0)}
+    assert summaries["b"]["shifted_gap_percent"] == {"clustered": 0.0, "mixed": 0.0}
+    assert summaries["a"]["layout_gap_percent"] == 0.0 and summaries["b"]["layout_gap_percent"] == pytest.approx(10.0)
+    write_gap(rows, tmp_path / "out")
+    table = (tmp_path / "out" / "gap.md").read_text()
+    assert "| clustered: mean gap (%) | mixed: mean gap (%) |" in table and "| 100.00 | 50.00 |" in table

@@ -87,27 +87,41 @@ def test_the_test_set_is_evaluated_with_the_runs_protocol_beside_the_reference_l
     assert results == expected
 
 
+def test_each_test_scenario_is_in_its_part_of_the_test_set():
+    """test_parts: the held-out layouts, the suite's scenarios (digits in a name included) and each
+    shifted set's instances under that set's name, in the test set's order."""
+    cfg = run_config(first_layout=1000, layouts=2, scenarios=["devices20", "layout1"], shifted=["clustered", "mixed"])
+    assert scenarios.test_parts(cfg) == {
+        "layout1000": scenarios.HELD_OUT,
+        "layout1001": scenarios.HELD_OUT,
+        "devices20": scenarios.SUITE,
+        "layout1": scenarios.SUITE,
+        "clustered2000": "clustered",
+        "clustered2001": "clustered",
+        "mixed3000": "mixed",
+        "mixed3001": "mixed",
+    }
+
+
 def test_the_shifted_sets_are_fixed_instances_of_another_deployment():
     """test.shifted: the RIS elsewhere on the held-out layouts (its point drawn from the layout's
     seed, inside the area, its height kept), and clustered and mixed layouts of their own seeds;
     each instance a fixed layout, none without test.shifted."""
     cfg = run_config(first_layout=1000, layouts=2, scenarios=[], shifted=["ris_elsewhere", "clustered", "mixed"])
     cfg.env.update({"x_max": 400.0, "y_max": 300.0, "ris_positions": [[200.0, 200.0, 20.0]]})
-    sets = scenarios.shifted_sets(cfg)
-    assert list(sets) == [
-        "ris_elsewhere1000",
-        "ris_elsewhere1001",
-        "clustered2000",
-        "clustered2001",
-        "mixed3000",
-        "mixed3001",
-    ]
+    nested = scenarios.shifted_sets(cfg)
+    assert {part: list(instances) for part, instances in nested.items()} == {
+        "ris_elsewhere": ["ris_elsewhere1000", "ris_elsewhere1001"],
+        "clustered": ["clustered2000", "clustered2001"],
+        "mixed": ["mixed3000", "mixed3001"],
+    }
+    sets = {name: overrides for instances in nested.values() for name, overrides in instances.items()}
     assert sets["clustered2001"] == [*FIXED, "env.layout=clustered", "env.layout_seed=2001"]
     assert sets["mixed3000"] == [*FIXED, "env.layout=mixed", "env.layout_seed=3000"]
     placed = [scenarios.with_overrides(cfg, sets[f"ris_elsewhere{seed}"]).env for seed in (1000, 1001)]
     assert [env.layout_seed for env in placed] == [1000, 1001]
     points = [env.ris_positions[0] for env in placed]
     assert all(0 <= x <= 400 and 0 <= y <= 300 and z == 20.0 for x, y, z in points) and points[0] != points[1]
-    assert scenarios.shifted_sets(cfg) == sets  # the same instances every time
+    assert scenarios.shifted_sets(cfg) == nested  # the same instances every time
     assert list(scenarios.test_set(cfg)) == ["layout1000", "layout1001", *sets]  # after the held-out layouts
     assert scenarios.shifted_sets(run_config(first_layout=1000, layouts=2, scenarios=[])) == {}

@@ -1,7 +1,8 @@
 """The gap table of ``+experiment=gap`` (``report.figures: [gap]``): on every test scenario, each
 method's mean return over its runs (``test.json``), its gap to the best-known return (the best
 mean of every method given to ``ris-report``), its AoI over the scenario's AoI lower bound
-(`ris_torchrl.bounds`) and its decision time; then the means over the held-out layouts."""
+(`ris_torchrl.bounds`) and its decision time; then the means over the held-out layouts, the suite
+and each shifted test set."""
 
 from __future__ import annotations
 
@@ -88,11 +89,17 @@ def mean(values: list[float]) -> float:
     return sum(values) / len(values) if values else math.nan
 
 
+def shifted_parts(rows: list[dict]) -> list[str]:
+    """The shifted test sets among ``rows``' parts, in their order."""
+    return list(dict.fromkeys(row["part"] for row in rows if row["part"] not in (HELD_OUT, SUITE)))
+
+
 def method_summaries(rows: list[dict]) -> list[dict]:
     """Per method, best first (by its mean gap over the held-out layouts): the mean and worst gap
     over the held-out layouts, the layouts where it holds the best-known return, the mean AoI over
-    the bound there, the mean gap over the suite's scenarios and the mean decision time."""
-    summaries = []
+    the bound there, the mean gap over the suite's scenarios and over each shifted test set
+    (``shifted_gap_percent``: set -> gap), and the mean decision time."""
+    summaries, shifted = [], shifted_parts(rows)
     for name in dict.fromkeys(row["method"] for row in rows):
         mine = [row for row in rows if row["method"] == name]
         layouts = [row for row in mine if row["part"] == HELD_OUT]
@@ -107,6 +114,9 @@ def method_summaries(rows: list[dict]) -> list[dict]:
                 "best_known_on": sum(row["gap_percent"] == 0.0 for row in layouts),
                 "aoi_over_bound": mean([row["aoi_over_bound"] for row in layouts]),
                 "suite_gap_percent": mean([row["gap_percent"] for row in suite]),
+                "shifted_gap_percent": {
+                    part: mean([row["gap_percent"] for row in mine if row["part"] == part]) for part in shifted
+                },
                 "decision_ms": mean([row["decision_ms"] for row in mine]),
             }
         )
@@ -121,7 +131,8 @@ def write_gap(rows: list[dict], out: Path, note: str = "") -> list[dict]:
         writer = csv.DictWriter(stream, list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    summaries = method_summaries(rows)
+    summaries, shifted = method_summaries(rows), shifted_parts(rows)
+    columns = [*GAP_COLUMNS[:-1], *(f"{part}: mean gap (%)" for part in shifted), GAP_COLUMNS[-1]]
     table = [
         [
             s["method"],
@@ -131,11 +142,12 @@ def write_gap(rows: list[dict], out: Path, note: str = "") -> list[dict]:
             f"{s['best_known_on']} of {s['layouts']}",
             f"{s['aoi_over_bound']:.2f}",
             f"{s['suite_gap_percent']:.2f}",
+            *(f"{s['shifted_gap_percent'][part]:.2f}" for part in shifted),
             f"{s['decision_ms']:.3g}",
         ]
         for s in summaries
     ]
-    lines = _markdown(GAP_COLUMNS, table) + [
+    lines = _markdown(columns, table) + [
         "",
         "Gap: (best-known return - the method's mean return) / |best-known return|, in %, per scenario; the "
         "best-known return of a scenario is the best mean over every method in this table. AoI / bound: the "
