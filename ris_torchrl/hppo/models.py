@@ -69,8 +69,11 @@ def build_hppo(algo, env: EnvBase) -> HybridPPOAgent:
         loss_critic_type="l2",
     )
     loss = ClipPPOLoss(actor, value, **options)  # the hybrid actor masks its own log-probs and entropy
-    # the per-token value is faster in GAE's plain loop than under vmap (2.2 s against 3.3 s a generation)
-    loss.make_value_estimator(gamma=algo.gamma, lmbda=algo.lmbda, deactivate_vmap=algo.network == "attention")
+    # the per-token value is faster in GAE's plain loop than under vmap (2.2 s against 3.3 s a generation);
+    # shifted: the value of the states and of the last next states in one call (a next state is the state
+    # that follows it, the episode's reset aside), half the value passes, the same advantages bit for bit
+    attention = algo.network == "attention"
+    loss.make_value_estimator(gamma=algo.gamma, lmbda=algo.lmbda, deactivate_vmap=attention, shifted=True)
     value_inputs = Tokens(env, out_key=VALUE_TOKENS) if algo.network == "attention" else None
     return HybridPPOAgent(actor, value, collection_policy(inputs, actor, layout), loss, value_inputs)
 
