@@ -1,0 +1,3 @@
+- seed=0
+- +experiment=generalize
+- trainer.generations=40
