@@ -1,0 +1,3 @@
+- seed=0
+- +experiment=generalize
+- algo.epochs=2

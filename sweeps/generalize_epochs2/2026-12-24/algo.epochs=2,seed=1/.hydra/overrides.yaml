@@ -1,0 +1,3 @@
+- seed=1
+- +experiment=generalize
+- algo.epochs=2

@@ -1,0 +1,3 @@
+- seed=2
+- +experiment=generalize
+- algo.epochs=2

@@ -1,0 +1,3 @@
+- seed=3
+- +experiment=generalize
+- algo.epochs=2

@@ -1,0 +1,3 @@
+- seed=4
+- +experiment=generalize
+- algo.epochs=2
