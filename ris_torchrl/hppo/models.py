@@ -74,7 +74,7 @@ def build_hppo(algo, env: EnvBase) -> HybridPPOAgent:
     # that follows it, the episode's reset aside), half the value passes, the same advantages bit for bit
     attention = algo.network == "attention"
     loss.make_value_estimator(gamma=algo.gamma, lmbda=algo.lmbda, deactivate_vmap=attention, shifted=True)
-    value_inputs = Tokens(env, out_key=VALUE_TOKENS) if algo.network == "attention" else None
+    value_inputs = Tokens(env, out_key=VALUE_TOKENS) if attention else None
     return HybridPPOAgent(actor, value, collection_policy(inputs, actor, layout), loss, value_inputs)
 
 

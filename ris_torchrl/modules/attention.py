@@ -21,7 +21,7 @@ from torch import nn
 
 from ..envs.channels import serving_ris, with_height
 from ..envs.ris_uav import PARAMS_PER_DEVICE, RISUAVEnv
-from ..policies.heuristics import can_upload, own_upload_time, upload_time
+from ..policies.heuristics import can_upload, upload_time, upload_time_from_own_point
 
 DEVICE_FEATURES = 11  # per device: 2 + 2 offsets, AoI, energy, upload time, ready, slot, 2 UAV position
 CANDIDATE_FEATURES = DEVICE_FEATURES + 6  # the scheduled device's, then move (2), charge, kind (3)
@@ -40,7 +40,7 @@ def device_features(env: RISUAVEnv, state: TensorDictBase, margin: float = 2.0) 
     aoi, energy = state["aoi"], state["energy"]
     ris = serving_ris(with_height(devices, 0.0), surfaces[..., None, :, :])[..., :2]
     tau = upload_time(cfg, devices, surfaces, uav[..., None, :], margin)[..., 0, :]
-    overhead = own_upload_time(cfg, devices, surfaces, devices[..., None, :], margin)[..., 0]
+    overhead = upload_time_from_own_point(cfg, devices, surfaces, devices, margin)
     ready = can_upload(cfg, overhead, energy)
     n = devices.shape[-2]
     shared = torch.cat([state["slot"].to(uav.dtype)[..., None] / cfg.n_slots, uav / area], -1)

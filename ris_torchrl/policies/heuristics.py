@@ -46,6 +46,14 @@ def own_upload_time(
     return upload_time(cfg, device_positions[..., None, :], ris, points, margin)[..., 0]
 
 
+def upload_time_from_own_point(
+    cfg, device_positions: torch.Tensor, ris_positions: torch.Tensor, points: torch.Tensor, margin: float
+) -> torch.Tensor:
+    """tau_n (..., N), s, of each device n from its own point ``points[..., n, :]`` (`own_upload_time`
+    with one point each)."""
+    return own_upload_time(cfg, device_positions, ris_positions, points[..., None, :], margin)[..., 0]
+
+
 def can_upload(cfg, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
     """Whether each device can upload within the slot with the energy in its buffer."""
     return (upload_time <= cfg.t_d) & (energy >= upload_time * cfg.p_d)
@@ -200,8 +208,7 @@ class GreedyPolicy(_HeuristicPolicy):
     def _own_upload_time(self, points: torch.Tensor) -> torch.Tensor:
         """Each device's upload time (..., N) from its own point ``points`` (..., N, 2)."""
         env = self.env
-        tau = own_upload_time(self.config, env.device_positions, env.ris_positions, points[..., None, :], self.margin)
-        return tau[..., 0]
+        return upload_time_from_own_point(self.config, env.device_positions, env.ris_positions, points, self.margin)
 
     def _can_upload(self, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
         return can_upload(self.config, upload_time, energy)
@@ -310,8 +317,8 @@ class TowardDeviceRule(nn.Module):
         """The K blocks (a_x, a_y, delta) for a UAV at ``position`` with device buffers ``energy``."""
         cfg = self.config
         toward = (self.devices - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)  # (..., K, 2)
-        points = (position[..., None, :] + toward)[..., None, :]  # device k's, after flying toward k
-        tau = own_upload_time(cfg, self.devices, self.ris, points, self.margin)[..., 0]
+        points = position[..., None, :] + toward  # device k's, after flying toward k
+        tau = upload_time_from_own_point(cfg, self.devices, self.ris, points, self.margin)
         delta = charging_time(cfg, tau, can_upload(cfg, tau, energy))
         block_move = toward if cfg.move_frame == "absolute" else torch.zeros_like(toward)
         return torch.cat([block_move, delta[..., None]], -1).flatten(-2)
