@@ -10,21 +10,14 @@ own (one torch thread); the ratio is portable over default, so above 1 is slower
 from __future__ import annotations
 
 import argparse
-import csv
-import subprocess
-import sys
-import tempfile
-from pathlib import Path
+
+from fresh_run import metrics_rows
 
 
 def seconds_per_generation(algo: str, generations: int, portable: bool) -> float:
     """One ``ris-train`` run's mean collection + update seconds per generation."""
-    run_dir = Path(tempfile.mkdtemp(prefix="portable-bench-"))
-    command = [str(Path(sys.executable).parent / "ris-train"), f"algo={algo}", "seed=0"]
-    command += [f"trainer.generations={generations}", "trainer.progress=false", f"portable={str(portable).lower()}"]
-    subprocess.run([*command, f"hydra.run.dir={run_dir}"], check=True, capture_output=True)
-    with (run_dir / "metrics.csv").open() as stream:
-        rows = list(csv.DictReader(stream))
+    overrides = [f"algo={algo}", "seed=0", f"trainer.generations={generations}", f"portable={str(portable).lower()}"]
+    rows = metrics_rows(overrides)
     return sum(float(row["rollout_s"]) + float(row["update_s"]) for row in rows) / len(rows)
 
 

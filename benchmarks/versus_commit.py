@@ -13,28 +13,22 @@ benchmarks/README.md.
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import subprocess
-import sys
 import tempfile
 from pathlib import Path
 
 import torch
+from fresh_run import metrics_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def seconds_per_generation(tree: Path, algo: str, generations: int) -> tuple[float, float]:
     """One run's mean collection and update seconds per generation (after the first) of ``tree``'s code."""
-    run_dir = Path(tempfile.mkdtemp(prefix="versus-commit-"))
-    command = [sys.executable, "-m", "ris_torchrl.train", f"algo={algo}", "seed=0", "threads=1"]
-    command += [f"trainer.generations={generations}", f"trainer.eval_every={generations}", "trainer.eval_episodes=1"]
-    command += ["trainer.progress=false", "trainer.references=[]", f"hydra.run.dir={run_dir}"]
-    environment = {**os.environ, "PYTHONPATH": str(tree)}
-    subprocess.run(command, check=True, capture_output=True, cwd=run_dir.parent, env=environment)
-    with (run_dir / "metrics.csv").open() as stream:
-        rows = list(csv.DictReader(stream))[1:]
+    overrides = [f"algo={algo}", "seed=0", f"trainer.generations={generations}", f"trainer.eval_every={generations}"]
+    overrides += ["trainer.eval_episodes=1", "trainer.references=[]"]
+    rows = metrics_rows(overrides, {**os.environ, "PYTHONPATH": str(tree)})[1:]
     return tuple(sum(float(row[key]) for row in rows) / len(rows) for key in ("rollout_s", "update_s"))
 
 
