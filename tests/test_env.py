@@ -249,6 +249,21 @@ def test_resampled_ris_positions_differ_between_envs_and_episodes_at_their_heigh
     assert not torch.equal(env.reset()["ris_positions"], first)
 
 
+def test_resample_ris_share_keeps_the_configured_ris_in_the_other_episodes():
+    """A share s of the episodes draws its RISs anew, the others keep ``ris_positions``: about s
+    of 400 envs at every reset, each env drawing afresh; at the default share 1, none."""
+    config = SystemConfig(resample_ris=True, ris_positions=[[200.0, 200.0, 20.0]])
+    for share in (0.0, 0.3):
+        env = RISUAVEnv(config.replace(resample_ris_share=share), batch_size=(400,), seed=0)
+        kept = [(env.reset()["ris_positions"] == torch.tensor([200.0, 200.0, 20.0])).all(-1).all(-1) for _ in range(2)]
+        if share == 0.0:
+            assert kept[0].all() and kept[1].all()
+        else:
+            assert all(0.62 < k.float().mean().item() < 0.78 for k in kept) and not torch.equal(*kept)
+    every = RISUAVEnv(config, batch_size=(400,), seed=0).reset()["ris_positions"]
+    assert not (every == torch.tensor([200.0, 200.0, 20.0])).all(-1).any()
+
+
 SURFACES = [[120.0, 260.0, 15.0], [250.0, 330.0, 25.0]]  # layout 0: devices 0, 3, 8 nearest the second
 
 

@@ -1,5 +1,5 @@
-"""Device layouts drawn uniform, clustered or mixed: inside the area, reproducible by seed, and
-each as clustered as its name says."""
+"""Device layouts drawn uniform, clustered, mixed or varied: inside the area, reproducible by seed,
+and each as clustered as its name says."""
 
 import re
 
@@ -32,8 +32,19 @@ def test_clustered_devices_gather_uniform_ones_spread_and_mixed_ones_do_both():
     assert 0.45 < near_neighbour_share("mixed") < 0.65
 
 
+def test_a_varied_layout_is_each_time_one_of_the_three_kinds_drawn_from_the_same_stream():
+    """Layout i of ``varied`` equals layout i of exactly one of uniform, clustered and mixed drawn
+    by generators of the same seed (the kinds share their draws), each kind about a third of 600."""
+    config = SystemConfig(n_devices=40)  # a mixed layout all of one kind: 2^-39, never in 600
+    kinds = ("uniform", "clustered", "mixed", "varied")
+    drawn = {k: device_layout(config.replace(layout=k), torch.Generator().manual_seed(3), (600,)) for k in kinds}
+    same = torch.stack([(drawn[kind] == drawn["varied"]).flatten(-2).all(-1) for kind in kinds[:3]])
+    assert torch.equal(same.sum(0), torch.ones(600, dtype=torch.int64))  # one kind each (the kinds differ)
+    assert all(0.28 < share < 0.39 for share in same.float().mean(1).tolist())
+
+
 def test_a_fixed_layout_is_the_same_for_its_seed_and_another_for_another_seed():
-    for layout in ("uniform", "clustered", "mixed"):
+    for layout in ("uniform", "clustered", "mixed", "varied"):
         first = RISUAVEnv(SystemConfig(layout=layout, layout_seed=5), batch_size=(2,), seed=0).device_positions
         again = RISUAVEnv(SystemConfig(layout=layout, layout_seed=5), batch_size=(2,), seed=9).device_positions
         other = RISUAVEnv(SystemConfig(layout=layout, layout_seed=6), batch_size=(2,), seed=0).device_positions
@@ -57,9 +68,10 @@ def test_a_resampled_clustered_layout_changes_at_every_reset():
 @pytest.mark.parametrize(
     "field, value, allowed",
     [
-        ("layout", "grid", "one of uniform, clustered, mixed"),
+        ("layout", "grid", "one of uniform, clustered, mixed, varied"),
         ("clusters", 0, "an integer in [1, 4096]"),
         ("cluster_spread", -1.0, "a number in"),
+        ("resample_ris_share", 1.5, "[0, 1] (a chance per episode)"),
     ],
 )
 def test_a_bad_layout_setting_is_one_line_naming_it(field, value, allowed):

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 PHASE_CONTROLLERS = ("ao", "optimal", "fixed", "random", "off")
-LAYOUTS = ("uniform", "clustered", "mixed")  # how device layouts are drawn (`ris_torchrl.envs.ris_uav.device_layout`)
+LAYOUTS = ("uniform", "clustered", "mixed", "varied")  # device layouts (`ris_torchrl.envs.ris_uav.device_layout`)
 HARVEST_MODELS = ("linear", "logistic")
 ENERGY_ACCOUNTINGS = ("packet", "corrected", "paper")
 MOVE_FRAMES = ("toward", "absolute")
@@ -38,7 +38,8 @@ class SystemConfig:
     layout: str = "uniform"
     """How a device layout is drawn: uniform over the area; clustered (each device near one of
     ``clusters`` centres drawn uniformly, a Gaussian offset of std ``cluster_spread`` per axis,
-    clipped to the area); mixed (each device uniform or clustered, one chance in two)."""
+    clipped to the area); mixed (each device uniform or clustered, one chance in two); varied (each
+    layout uniform, clustered or mixed, one chance in three: a training distribution over all three)."""
     clusters: int = 3
     """Cluster centres of a clustered or mixed layout."""
     cluster_spread: float = 30.0
@@ -81,6 +82,10 @@ class SystemConfig:
     resample_ris: bool = False
     """Draw every RIS's (x, y) uniformly over the area at every reset, its height z kept (from the
     environment's generator): a deployment whose surfaces are not where training saw them."""
+    resample_ris_share: float = 1.0
+    """With ``resample_ris``, the chance that an episode's RISs are drawn anew (drawn per env at
+    every reset); the others keep ``ris_positions`` (1: every episode; below 1 a training mixture
+    of the configured placement and placements anywhere)."""
     bits: int = 2
     """b, phase quantisation bits (2^b levels)."""
     phase: str = "ao"
@@ -256,6 +261,8 @@ class SystemConfig:
             integer_in(name, low, high)
         if not 0 < self.eta <= 1:
             fail("eta", self.eta, "(0, 1]")
+        if not (isinstance(self.resample_ris_share, (int, float)) and 0 <= self.resample_ris_share <= 1):
+            fail("resample_ris_share", self.resample_ris_share, "[0, 1] (a chance per episode)")
         if not 0 <= self.e_init <= 1:
             fail("e_init", self.e_init, "[0, 1] (a fraction of e_max)")
         if not (isinstance(self.r1, (int, float)) and -LARGEST <= self.r1 <= 0):

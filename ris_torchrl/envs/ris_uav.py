@@ -16,7 +16,7 @@ PARAMS_PER_DEVICE = 3  # (a_x, a_y, delta)
 
 def device_layout(config: SystemConfig, generator: torch.Generator | None = None, shape=()) -> torch.Tensor:
     """Device positions (*shape, N, 2), m, on ``generator``'s device: ``config.device_positions``,
-    or independent layouts drawn as ``config.layout`` says (uniform, clustered or mixed; default
+    or independent layouts drawn as ``config.layout`` says (uniform, clustered, mixed or varied; default
     generator: the fixed layout, seeded by ``config.layout_seed``)."""
     cfg = config
     if generator is None:
@@ -37,7 +37,11 @@ def device_layout(config: SystemConfig, generator: torch.Generator | None = None
     if cfg.layout == "clustered":
         return clustered
     uniform = torch.rand(*shape, cfg.n_devices, 1, generator=generator, device=dev) < 0.5
-    return torch.where(uniform, positions, clustered)
+    mixed = torch.where(uniform, positions, clustered)
+    if cfg.layout == "mixed":
+        return mixed
+    kind = torch.randint(3, (*shape, 1, 1), generator=generator, device=dev)  # varied: one kind per layout
+    return torch.where(kind == 0, positions, torch.where(kind == 1, clustered, mixed))
 
 
 class RISUAVEnv(EnvBase):
@@ -87,6 +91,7 @@ class RISUAVEnv(EnvBase):
         ris = torch.tensor(cfg.ris_positions, dtype=torch.get_default_dtype(), device=self.device)
         # (R, 3) shared by the batch, or (*batch, R, 3) with resample_ris (drawn at every reset)
         self.ris_positions = ris.expand(*self.batch_size, *ris.shape).clone() if cfg.resample_ris else ris
+        self._configured_ris = ris
         self.device_positions = device_layout(cfg).to(self.device).expand(*self.batch_size, cfg.n_devices, 2).clone()
         self._ris_links()
         self._make_specs()
@@ -174,6 +179,9 @@ class RISUAVEnv(EnvBase):
         if cfg.resample_ris:
             xy = torch.rand(*self.ris_positions.shape[:-1], 2, generator=self.generator, device=dev) * self._area
             drawn = torch.cat([xy, self.ris_positions[..., 2:]], -1)
+            if cfg.resample_ris_share < 1:
+                moved = torch.rand(*shape, 1, 1, generator=self.generator, device=dev) < cfg.resample_ris_share
+                drawn = torch.where(moved, drawn, self._configured_ris)
             self.ris_positions = self._blend(tensordict, drawn, self.ris_positions)
         if cfg.resample_layout or cfg.resample_ris:
             self._ris_links()
