@@ -395,3 +395,24 @@ def test_the_gap_table_summarises_each_shifted_test_set(tmp_path):
     write_gap(rows, tmp_path / "out")
     table = (tmp_path / "out" / "gap.md").read_text()
     assert "| clustered: mean gap (%) | mixed: mean gap (%) |" in table and "| 100.00 | 50.00 |" in table
+
+
+def test_a_specialist_written_before_a_setting_existed_still_joins_its_scenario(tmp_path):
+    """The held-out table's specialist column: a run of another sweep whose env is a test
+    scenario's joins that scenario even when its config lacks settings added after it (here
+    ``layout``, read at its default), and no other scenario."""
+    from ris_torchrl.report.heldout import heldout_rows
+    from ris_torchrl.report.runs import Run
+
+    env = {"resample_layout": True, "layout": "uniform", "layout_seed": 0}
+    tested = tmp_path / "generalist"
+    tested.mkdir()
+    levels = {"return": -3000.0, "aoi": 15.0, "energy_per_slot": 220.0}
+    results = {f"layout{seed}": {"policy": levels, "greedy": levels} for seed in (1000, 1001)}
+    (tested / "test.json").write_text(json.dumps(results))
+    config = OmegaConf.create({"env": env, "test": {"layouts": 2, "first_layout": 1000, "scenarios": []}})
+    older = OmegaConf.create({"env": {"resample_layout": False, "resample_ris": False, "layout_seed": 1001}})
+    runs = [Run(tested, {}, config, {}), Run(tmp_path / "specialist", {}, older, {"return": -2900.0})]
+    rows = {row["scenario"]: row for row in heldout_rows(runs)}
+    assert rows["layout1001"]["specialist_return"] == -2900.0 and rows["layout1001"]["specialists"] == 1
+    assert math.isnan(rows["layout1000"]["specialist_return"])

@@ -11,16 +11,17 @@ import json
 import math
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
+from ..envs import SystemConfig
 from ..scenarios import HELD_OUT, SUITE, TEST_NAME, test_parts, test_set, with_overrides
 from .runs import Run
 from .stats import summarize
 from .tables import _cell, _markdown, write_markdown
 
 
-def _env(config) -> dict:
-    return OmegaConf.to_container(config.env, resolve=True)
+def _system(config) -> SystemConfig:
+    """The system a run's env describes, the settings added after the run at their defaults (so
+    a specialist written before a setting existed matches the scenario it ran)."""
+    return SystemConfig.from_config(config.env)
 
 
 def heldout_rows(runs: list[Run]) -> list[dict]:
@@ -32,11 +33,11 @@ def heldout_rows(runs: list[Run]) -> list[dict]:
         return []
     scenarios, parts = test_set(tested[0].config), test_parts(tested[0].config)
     results = [json.loads((run.directory / TEST_NAME).read_text()) for run in tested]
-    others = [(_env(run.config), run.summary["return"]) for run in runs if run not in tested]
+    others = [(_system(run.config), run.summary["return"]) for run in runs if run not in tested]
     rows = []
     for name, overrides in scenarios.items():
         found = [result[name] for result in results if name in result]
-        env = _env(with_overrides(tested[0].config, overrides))
+        env = _system(with_overrides(tested[0].config, overrides))
         specialists = [value for other, value in others if other == env]
         row = {"scenario": name, "part": parts[name], "held_out_layout": parts[name] == HELD_OUT, "n": len(found)}
         for who in ("policy", "greedy"):

@@ -12,7 +12,7 @@ algo:
   name: generalist
   label: PPO generalist (attention, random layouts)
   network: attention
-  epochs: 4                 # half of hppo_candidates': the per-token networks cost about 3x the MLP's per sample
+  epochs: 2                 # a quarter of hppo_candidates': the per-token networks cost about 3x the MLP's per sample (4: 0.8 % more held-out return, 1.7x the time; docs/agents.md)
   value_dim: 64             # the value's width (16: it stayed at Greedy's level on the random layouts, docs/agents.md)
   obs_norm: true            # Greedy's level passed by generation 10 instead of 30 on the screening run (docs/agents.md)
 env:
