@@ -264,6 +264,29 @@ def test_resample_ris_share_keeps_the_configured_ris_in_the_other_episodes():
     assert not (every == torch.tensor([200.0, 200.0, 20.0])).all(-1).any()
 
 
+def test_one_ris_share_places_every_surface_on_the_first_in_that_share_of_episodes():
+    """About the share of 400 envs have both RISs on the first one's point, drawn again at each
+    reset; the others two apart."""
+    config = SystemConfig(resample_ris=True, ris_positions=[[200.0, 200.0, 20.0]] * 2, one_ris_share=0.25)
+    env = RISUAVEnv(config, batch_size=(400,), seed=0)
+    single = [(lambda ris: (ris[:, 0] == ris[:, 1]).all(-1))(env.reset()["ris_positions"]) for _ in range(2)]
+    assert all(0.18 < s.float().mean().item() < 0.32 for s in single) and not torch.equal(*single)
+
+
+@pytest.mark.parametrize("phase", ["ao", "optimal"])
+def test_coincident_surfaces_serve_as_the_one_they_stand_on(phase):
+    """Two RISs at one point give every device the gains of that one RIS alone (the episodes of
+    one RIS that `one_ris_share` draws)."""
+    surface = [120.0, 260.0, 15.0]
+    one, two = (RISUAVEnv(SystemConfig(ris_positions=[surface] * r, phase=phase), batch_size=(6,)) for r in (1, 2))
+    position = torch.rand(6, 2, generator=torch.Generator().manual_seed(0)) * 400
+    gains = []
+    for env in (one, two):
+        env.generator.manual_seed(7)
+        gains.append(env._gains(position, torch.tensor([0, 3, 8, 1, 2, 5])))
+    torch.testing.assert_close(gains[0], gains[1], rtol=1e-6, atol=0.0)
+
+
 SURFACES = [[120.0, 260.0, 15.0], [250.0, 330.0, 25.0]]  # layout 0: devices 0, 3, 8 nearest the second
 
 

@@ -86,6 +86,10 @@ class SystemConfig:
     """With ``resample_ris``, the chance that an episode's RISs are drawn anew (drawn per env at
     every reset); the others keep ``ris_positions`` (1: every episode; below 1 a training mixture
     of the configured placement and placements anywhere)."""
+    one_ris_share: float = 0.0
+    """With ``resample_ris`` and several ``ris_positions``, the chance that an episode has one RIS
+    only (drawn per env at every reset): every surface placed on the first, and coincident surfaces
+    serve as one (the nearest serves, Remark 1). A training mixture of RIS counts 1 to R."""
     bits: int = 2
     """b, phase quantisation bits (2^b levels)."""
     phase: str = "ao"
@@ -263,6 +267,10 @@ class SystemConfig:
             fail("eta", self.eta, "(0, 1]")
         if not (isinstance(self.resample_ris_share, (int, float)) and 0 <= self.resample_ris_share <= 1):
             fail("resample_ris_share", self.resample_ris_share, "[0, 1] (a chance per episode)")
+        if not (isinstance(self.one_ris_share, (int, float)) and 0 <= self.one_ris_share <= 1):
+            fail("one_ris_share", self.one_ris_share, "[0, 1] (a chance per episode)")
+        if self.one_ris_share > 0 and not (self.resample_ris and len(self.ris_positions) > 1):
+            fail("one_ris_share", self.one_ris_share, "0 unless resample_ris=True with 2 or more ris_positions")
         if not 0 <= self.e_init <= 1:
             fail("e_init", self.e_init, "[0, 1] (a fraction of e_max)")
         if not (isinstance(self.r1, (int, float)) and -LARGEST <= self.r1 <= 0):

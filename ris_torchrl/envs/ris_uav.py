@@ -182,6 +182,9 @@ class RISUAVEnv(EnvBase):
             if cfg.resample_ris_share < 1:
                 moved = torch.rand(*shape, 1, 1, generator=self.generator, device=dev) < cfg.resample_ris_share
                 drawn = torch.where(moved, drawn, self._configured_ris)
+            if cfg.one_ris_share > 0:
+                one = torch.rand(*shape, 1, 1, generator=self.generator, device=dev) < cfg.one_ris_share
+                drawn = torch.where(one, drawn[..., :1, :].expand_as(drawn), drawn)
             self.ris_positions = self._blend(tensordict, drawn, self.ris_positions)
         if cfg.resample_layout or cfg.resample_ris:
             self._ris_links()
