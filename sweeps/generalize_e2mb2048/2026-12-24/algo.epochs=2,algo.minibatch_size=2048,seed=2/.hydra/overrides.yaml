@@ -1,0 +1,4 @@
+- seed=2
+- +experiment=generalize
+- algo.epochs=2
+- algo.minibatch_size=2048
