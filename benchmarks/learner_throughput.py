@@ -82,12 +82,13 @@ def main() -> None:
         for algo in args.algos:
             rates[algo] = steps_per_second(algo, args.generations, Path(directory))
     print(f"torch {torch.__version__}, 1 thread, {args.generations - 1} timed generations per learner\n")
+    base_name = "ipdqn" if "ipdqn" in rates else next(iter(rates))  # the ratios' base: AO-IPDQN, else the first
     print(
         "| learner | env steps per generation | collection s | learning s | env steps/s (learning included) "
-        "| ratio to ipdqn | to hppo_candidates | its env alone: steps/s | share of it |"
+        f"| ratio to {base_name} | to hppo_candidates | its env alone: steps/s | share of it |"
     )
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    base = rates.get("ipdqn", next(iter(rates.values())))[0]
+    base = rates[base_name][0]
     mlp = rates.get("hppo_candidates", (float("nan"),))[0]
     for algo, (rate, frames, rollout, update, alone) in rates.items():
         ratios = f"{rate / base:.1f} | {rate / mlp:.2f} | {alone:,.0f} | {rate / alone:.1%}"

@@ -1,0 +1,5 @@
+- seed=0
+- +experiment=generalize
+- env.resample_ris=True
+- env.resample_ris_share=0.5
+- +test.shifted=[ris_elsewhere,clustered,mixed]
