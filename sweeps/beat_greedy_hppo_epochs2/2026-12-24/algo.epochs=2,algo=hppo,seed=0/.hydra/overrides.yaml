@@ -1,0 +1,5 @@
+- algo=hppo
+- seed=0
+- +experiment=beat_greedy
+- algo.epochs=2
+- trainer.progress=False
