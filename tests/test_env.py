@@ -273,6 +273,16 @@ def test_one_ris_share_places_every_surface_on_the_first_in_that_share_of_episod
     assert all(0.18 < s.float().mean().item() < 0.32 for s in single) and not torch.equal(*single)
 
 
+def test_the_ris_shares_are_inert_on_the_fixed_scenarios_a_trained_run_is_tested_on():
+    """A run trained with both shares is evaluated with ``resample_ris=false`` (its test set,
+    ``ris-eval``): the env builds and keeps the configured RISs at every reset."""
+    surfaces = [[200.0, 200.0, 20.0], [50.0, 350.0, 12.0]]
+    trained = SystemConfig(resample_ris=True, ris_positions=surfaces, resample_ris_share=0.5, one_ris_share=0.5)
+    env = RISUAVEnv(trained.replace(resample_ris=False), batch_size=(4,), seed=0)
+    for _ in range(2):
+        assert torch.equal(env.reset()["ris_positions"], torch.tensor(surfaces).expand(4, 2, 3))
+
+
 @pytest.mark.parametrize("phase", ["ao", "optimal"])
 def test_coincident_surfaces_serve_as_the_one_they_stand_on(phase):
     """Two RISs at one point give every device the gains of that one RIS alone (the episodes of

@@ -72,7 +72,7 @@ def test_a_resampled_clustered_layout_changes_at_every_reset():
         ("clusters", 0, "an integer in [1, 4096]"),
         ("cluster_spread", -1.0, "a number in"),
         ("resample_ris_share", 1.5, "[0, 1] (a chance per episode)"),
-        ("one_ris_share", 0.5, "0 unless resample_ris=True with 2 or more ris_positions"),
+        ("one_ris_share", -0.5, "[0, 1] (a chance per episode)"),
     ],
 )
 def test_a_bad_layout_setting_is_one_line_naming_it(field, value, allowed):

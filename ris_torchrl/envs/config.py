@@ -89,7 +89,8 @@ class SystemConfig:
     one_ris_share: float = 0.0
     """With ``resample_ris`` and several ``ris_positions``, the chance that an episode has one RIS
     only (drawn per env at every reset): every surface placed on the first, and coincident surfaces
-    serve as one (the nearest serves, Remark 1). A training mixture of RIS counts 1 to R."""
+    serve as one (the nearest serves, Remark 1). A training mixture of RIS counts 1 to R; inert,
+    like ``resample_ris_share``, without ``resample_ris`` (a trained run's fixed test scenarios)."""
     bits: int = 2
     """b, phase quantisation bits (2^b levels)."""
     phase: str = "ao"
@@ -265,12 +266,10 @@ class SystemConfig:
             integer_in(name, low, high)
         if not 0 < self.eta <= 1:
             fail("eta", self.eta, "(0, 1]")
-        if not (isinstance(self.resample_ris_share, (int, float)) and 0 <= self.resample_ris_share <= 1):
-            fail("resample_ris_share", self.resample_ris_share, "[0, 1] (a chance per episode)")
-        if not (isinstance(self.one_ris_share, (int, float)) and 0 <= self.one_ris_share <= 1):
-            fail("one_ris_share", self.one_ris_share, "[0, 1] (a chance per episode)")
-        if self.one_ris_share > 0 and not (self.resample_ris and len(self.ris_positions) > 1):
-            fail("one_ris_share", self.one_ris_share, "0 unless resample_ris=True with 2 or more ris_positions")
+        for name in ("resample_ris_share", "one_ris_share"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and 0 <= value <= 1):
+                fail(name, value, "[0, 1] (a chance per episode)")
         if not 0 <= self.e_init <= 1:
             fail("e_init", self.e_init, "[0, 1] (a fraction of e_max)")
         if not (isinstance(self.r1, (int, float)) and -LARGEST <= self.r1 <= 0):

@@ -37,8 +37,8 @@ def heldout_rows(runs: list[Run]) -> list[dict]:
     rows = []
     for name, overrides in scenarios.items():
         found = [result[name] for result in results if name in result]
-        env = _system(with_overrides(tested[0].config, overrides))
-        specialists = [value for other, value in others if other == env]
+        system = _system(with_overrides(tested[0].config, overrides))
+        specialists = [value for other, value in others if other == system]
         row = {"scenario": name, "part": parts[name], "held_out_layout": parts[name] == HELD_OUT, "n": len(found)}
         for who in ("policy", "greedy"):
             for key in ("return", "aoi", "energy_per_slot"):
