@@ -13,7 +13,7 @@ from tensordict import TensorDictBase
 
 from .envs.ris_uav import RISUAVEnv
 from .modules.ppo import candidate_action
-from .policies.heuristics import _HeuristicPolicy
+from .policies.heuristics import RulePolicy
 from .policies.rollout import BASE, HEURISTIC_BASES, base_policy
 from .rules import setting, with_words
 from .schemas import MethodSettings
@@ -49,7 +49,7 @@ class SymmetricSettings(MethodSettings):
     base: str = setting(with_words(BASE, "a trained run's directory (a policy over Greedy's candidates)"))
 
 
-class SymmetricPolicy(_HeuristicPolicy):
+class SymmetricPolicy(RulePolicy):
     """The trained policy of run ``base`` (over Greedy's candidates: ``hppo_candidates``, the
     generalist) evaluated in every `symmetries` view of the state at once, one batch; the candidate
     of the largest mean log-probability over the views is taken. One network evaluation of 8 x the

@@ -65,3 +65,25 @@ def test_seeded_generator_makes_sampling_reproducible(prioritized):
         buffer.extend(data)
         samples.append(buffer.sample()["index"])
     assert torch.equal(*samples)
+
+
+@pytest.mark.parametrize("capacity", [8, 12])
+def test_buffer_state_restores_rows_and_priorities_into_the_same_or_a_larger_buffer(capacity, tmp_path):
+    """A buffer's state through a weights-only checkpoint into a buffer of the same or a larger
+    capacity: the stored rows, their priorities and the length come back, and the next rows are
+    written after the stored ones."""
+    from ris_torchrl.replay import buffer_state_dict, load_buffer_state_dict
+
+    buffer = make_replay_buffer(8, 4, alpha=0.7)
+    buffer.extend(random_transitions(*SPECS, 6))
+    buffer.update_priority(torch.arange(6), torch.arange(1.0, 7.0))
+    torch.save(buffer_state_dict(buffer), tmp_path / "buffer.pt")
+    restored = make_replay_buffer(capacity, 4, alpha=0.7)
+    load_buffer_state_dict(restored, torch.load(tmp_path / "buffer.pt", weights_only=True))
+    assert len(restored) == 6 and restored.storage.max_size == capacity
+    assert (restored[:6] == buffer[:6]).all()
+    leaves = buffer_state_dict(restored)["_sampler"]["_sum_tree"]
+    assert leaves.shape == (capacity,)
+    assert torch.allclose(leaves[:6], torch.arange(1.0, 7.0) ** 0.7) and (leaves[6:] == 0).all()
+    index = restored.extend(random_transitions(*SPECS, 1))
+    assert index.tolist() == [6]

@@ -19,6 +19,11 @@ ENERGY_ACCOUNTINGS = ("packet", "corrected", "paper")
 MOVE_FRAMES = ("toward", "absolute")
 AOI_REWARDS = ("mean", "delta")
 
+# the fields that must be finite numbers above 0 (`SystemConfig.validate`)
+POSITIVE_FIELDS = (
+    *"x_max y_max t_d h_u a_max spacing f_c k1 k2 k3 alpha_0 p_u p_d sigma2 bandwidth e_max omega".split(),
+    *"harvest_saturation harvest_steepness harvest_midpoint cluster_spread p_s p_m u_r v_h rho g".split(),
+)
 SPEED_OF_LIGHT = 299_792_458.0
 LARGEST = 1e30  # bound of every magnitude: the model runs in float32
 SMALLEST = 1e-30  # smallest positive value of a scale (an energy over omega, a ratio over E_max stays finite)
@@ -219,35 +224,7 @@ class SystemConfig:
             if value not in options:
                 fail(name, value, f"one of {', '.join(options)}")
 
-        for name in (
-            "x_max",
-            "y_max",
-            "t_d",
-            "h_u",
-            "a_max",
-            "spacing",
-            "f_c",
-            "k1",
-            "k2",
-            "k3",
-            "alpha_0",
-            "p_u",
-            "p_d",
-            "sigma2",
-            "bandwidth",
-            "e_max",
-            "omega",
-            "harvest_saturation",
-            "harvest_steepness",
-            "harvest_midpoint",
-            "cluster_spread",
-            "p_s",
-            "p_m",
-            "u_r",
-            "v_h",
-            "rho",
-            "g",
-        ):
+        for name in POSITIVE_FIELDS:
             positive(name)
         for name in ("d0", "z", "z_min", "r_ud", "r_rd"):
             value = getattr(self, name)

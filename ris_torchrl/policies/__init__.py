@@ -3,7 +3,8 @@ Max-Weight and Whittle's index under Greedy's move and charge rules, Greedy's ca
 (`GreedyCandidates`, what PPO over the candidates chooses among) and the rollout planner over them
 (`RolloutPolicy`)."""
 
-from .heuristics import FixedPolicy, GreedyCandidates, GreedyPolicy, RandomPolicy, TowardDeviceRule
+from .candidates import GreedyCandidates, TowardDeviceRule
+from .heuristics import FixedPolicy, GreedyPolicy, RandomPolicy
 from .index import MaxWeightPolicy, WhittlePolicy
 from .rollout import RolloutPolicy
 

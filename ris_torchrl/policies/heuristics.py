@@ -1,6 +1,7 @@
 """Rule-based policies of the RIS-UAV system as batched TensorDict modules: the paper's Random and
-Fixed, Greedy, the move rule toward a device (`TowardDeviceRule`) and Greedy's candidate actions
-(`GreedyCandidates`).
+Fixed, and Greedy, with the mean-channel estimates they share (upload time, whether a device can
+upload, Greedy's charging time). The action sets built from Greedy's rules are in
+`ris_torchrl.policies.candidates`.
 
 The policies read the raw state keys of `RISUAVEnv` and write the full hybrid
 action ``("action", "discrete")`` and ``("action", "params")``. The parameters of the
@@ -15,7 +16,6 @@ from dataclasses import dataclass
 import torch
 from tensordict import TensorDictBase
 from tensordict.nn import TensorDictModuleBase
-from torch import nn
 
 from ..envs.channels import distance, mean_rate, serving_ris, with_height
 from ..envs.energy import max_endurance_speed
@@ -64,8 +64,10 @@ def charging_time(cfg, upload_time: torch.Tensor, uploads: torch.Tensor) -> torc
     return torch.where(uploads, cfg.t_d - upload_time, torch.full_like(upload_time, cfg.t_d))
 
 
-class _HeuristicPolicy(TensorDictModuleBase):
-    """Shared plumbing: write a scheduled device, its move (m) and charging time (s)."""
+class RulePolicy(TensorDictModuleBase):
+    """The base of the policies that do not learn (the heuristics, the planner, the symmetric
+    views): built by ``from_config`` from a method's ``algo.*``, each writes a scheduled device,
+    its move (m) and charging time (s)."""
 
     out_keys = ACTION_KEYS
 
@@ -107,7 +109,7 @@ def action_params(env: RISUAVEnv, scheduled, position, move, delta) -> torch.Ten
     return params.flatten(-2)
 
 
-class RandomPolicy(_HeuristicPolicy):
+class RandomPolicy(RulePolicy):
     """Uniform device, move and charging time (the paper's Random method, with phase ``random``)."""
 
     in_keys = ["uav_position"]
@@ -131,7 +133,7 @@ class RandomPolicy(_HeuristicPolicy):
         return self._write(tensordict, scheduled, move, delta)
 
 
-class FixedPolicy(_HeuristicPolicy):
+class FixedPolicy(RulePolicy):
     """The paper's Fixed method: back and forth along the area's diagonal at the maximum-endurance
     speed of the propulsion model (Eq. 13), charging time ``charge_time`` s, round-robin schedule.
 
@@ -171,7 +173,7 @@ class GreedySettings(MethodSettings):
     schedule: str = setting(one_of(*GREEDY_SCHEDULES))
 
 
-class GreedyPolicy(_HeuristicPolicy):
+class GreedyPolicy(RulePolicy):
     """Fly to where the oldest device can upload, schedule whoever can, charge the rest of the slot.
 
     From the mean channel (path loss only, phases aligned) at a position, a device needs
@@ -205,12 +207,13 @@ class GreedyPolicy(_HeuristicPolicy):
     def _upload_time(self, position: torch.Tensor) -> torch.Tensor:
         return upload_time(self.config, self.env.device_positions, self.env.ris_positions, position, self.margin)
 
-    def _own_upload_time(self, points: torch.Tensor) -> torch.Tensor:
+    def own_upload_time(self, points: torch.Tensor) -> torch.Tensor:
         """Each device's upload time (..., N) from its own point ``points`` (..., N, 2)."""
         env = self.env
         return upload_time_from_own_point(self.config, env.device_positions, env.ris_positions, points, self.margin)
 
-    def _can_upload(self, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
+    def can_upload(self, upload_time: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
+        """Whether each device can upload within the slot (`can_upload`)."""
         return can_upload(self.config, upload_time, energy)
 
     def waypoints(self, position: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
@@ -221,7 +224,7 @@ class GreedyPolicy(_HeuristicPolicy):
         if not self.ris_waypoint or cfg.phase == "off":
             return devices
         ris = serving_ris(with_height(devices, 0.0), env.ris_positions[..., None, :, :])[..., :2]
-        from_ris = self._can_upload(self._own_upload_time(ris), energy)
+        from_ris = self.can_upload(self.own_upload_time(ris), energy)
         nearer = distance(ris, position[..., None, :]) < distance(devices, position[..., None, :])
         return torch.where((from_ris & nearer)[..., None], ris, devices)
 
@@ -240,14 +243,14 @@ class GreedyPolicy(_HeuristicPolicy):
         ``waypoints`` (..., N, 2) of `waypoints`."""
         cfg, env = self.config, self.env
         unavailable = torch.full_like(aoi, -1.0)
-        overhead = self._own_upload_time(env.device_positions)
-        ready = self._can_upload(overhead, energy)
+        overhead = self.own_upload_time(env.device_positions)
+        ready = self.can_upload(overhead, energy)
         priority = self.target_priority(position, aoi, waypoints)
         target = torch.where(ready | ~ready.any(-1, keepdim=True), priority, unavailable).argmax(-1)
         waypoint = waypoints.gather(-2, target[..., None, None].expand(*target.shape, 1, 2))
         move = (waypoint.squeeze(-2) - position).clamp(-cfg.a_max, cfg.a_max)
         upload_time = self._upload_time((position + move)[..., None, :])[..., 0, :]
-        can_upload = self._can_upload(upload_time, energy)
+        can_upload = self.can_upload(upload_time, energy)
         if self.schedule == "target":
             scheduled, uploads = target, can_upload.gather(-1, target[..., None]).squeeze(-1)
         else:
@@ -255,70 +258,3 @@ class GreedyPolicy(_HeuristicPolicy):
             scheduled = torch.where(uploads, torch.where(can_upload, aoi, unavailable).argmax(-1), target)
         tau = upload_time.gather(-1, scheduled[..., None]).squeeze(-1)
         return scheduled, move, charging_time(cfg, tau, uploads)
-
-
-class GreedyCandidates(nn.Module):
-    """The K = N + 2 candidate actions of each state, from Greedy's rules: 0 Greedy's own action;
-    1 + n: fly as Greedy would with device n as its target, schedule n, charge the slot minus
-    n's upload time from the new position (the whole slot if n cannot upload there); N + 1:
-    Greedy's move and device with a whole-slot charge. The rollout planner chooses among them,
-    and so does ``algo=hppo`` with ``algo.action=candidates``.
-
-    ``forward(tensordict) -> (discrete (..., K), params (..., K, 3 N))`` reads
-    ``uav_position``, ``aoi`` and ``energy``.
-    """
-
-    def __init__(self, env: RISUAVEnv, margin: float = 2.0):
-        super().__init__()
-        self.greedy = GreedyPolicy(env, margin=margin)
-        self.env, self.config = env, env.config
-
-    @property
-    def size(self) -> int:
-        """K, the number of candidates."""
-        return self.config.n_devices + 2
-
-    def forward(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor]:
-        cfg, greedy = self.config, self.greedy
-        position, energy = tensordict["uav_position"], tensordict["energy"]
-        waypoints = greedy.waypoints(position, energy)  # once, for Greedy's action and the others
-        greedy_device, greedy_move, greedy_delta = greedy.decide(position, tensordict["aoi"], energy, waypoints)
-        greedy_params = action_params(self.env, greedy_device, position, greedy_move, greedy_delta)
-        moves = (waypoints - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)
-        tau = greedy._own_upload_time(position[..., None, :] + moves)  # (..., N)
-        delta = charging_time(cfg, tau, greedy._can_upload(tau, energy))
-        devices = torch.arange(cfg.n_devices, device=position.device).expand_as(tau)
-        per_device = action_params(self.env, devices, position[..., None, :], moves, delta)
-        charge_only = greedy_params.unflatten(-1, (cfg.n_devices, PARAMS_PER_DEVICE)).clone()
-        charge_only[..., 2].scatter_(-1, greedy_device[..., None], cfg.t_d)  # Greedy's block charges all slot
-        discrete = torch.cat([greedy_device[..., None], devices, greedy_device[..., None]], -1)
-        params = torch.cat([greedy_params[..., None, :], per_device, charge_only.flatten(-2)[..., None, :]], -2)
-        return discrete, params
-
-
-class TowardDeviceRule(nn.Module):
-    """Every device's parameter block by rule (the actor of ``algo=dqn``): block k flies toward
-    device k (a_max per axis) and charges for the slot minus the upload time that `GreedyPolicy`
-    estimates for device k from the new position (the whole slot if k cannot upload there).
-
-    ``forward(uav_position (..., 2), energy (..., N)) -> params (..., 3 N)`` in the env's move
-    frame, for any batch of envs with ``env``'s (fixed) device layout.
-    """
-
-    def __init__(self, env: RISUAVEnv, margin: float = 2.0):
-        super().__init__()
-        if not env.shares_layout:
-            raise ValueError("TowardDeviceRule needs a fixed layout: allowed resample_layout=False, resample_ris=False")
-        self.config, self.margin = env.config, margin
-        self.register_buffer("devices", env.device_positions.reshape(-1, env.config.n_devices, 2)[0].clone())
-        self.register_buffer("ris", env.ris_positions.clone())
-
-    def forward(self, position: torch.Tensor, energy: torch.Tensor) -> torch.Tensor:
-        """The K blocks (a_x, a_y, delta) for a UAV at ``position`` with device buffers ``energy``."""
-        cfg = self.config
-        toward = (self.devices - position[..., None, :]).clamp(-cfg.a_max, cfg.a_max)  # (..., K, 2)
-        points = position[..., None, :] + toward  # device k's, after flying toward k
-        tau = upload_time_from_own_point(cfg, self.devices, self.ris, points, self.margin)
-        delta = charging_time(cfg, tau, can_upload(cfg, tau, energy))
-        block_move = toward if cfg.move_frame == "absolute" else torch.zeros_like(toward)
-        return torch.cat([block_move, delta[..., None]], -1).flatten(-2)

@@ -17,7 +17,8 @@ from ..envs.ris_uav import RISUAVEnv
 from ..rules import check, integer, nullable, one_of, rules_of, setting
 from ..saved_runs import check_runs_on, saved_run, trained_policy
 from ..schemas import MethodSettings
-from .heuristics import GreedyCandidates, GreedyPolicy, _HeuristicPolicy
+from .candidates import GreedyCandidates
+from .heuristics import GreedyPolicy, RulePolicy
 from .index import MaxWeightPolicy, WhittlePolicy
 
 ROLLOUT_SCORES = ("reward", "aoi")
@@ -51,7 +52,7 @@ class RolloutSettings(MethodSettings):
     score: str = setting(one_of(*ROLLOUT_SCORES))
 
 
-class RolloutPolicy(_HeuristicPolicy):
+class RolloutPolicy(RulePolicy):
     """At every slot, simulate each candidate action followed by the base policy ``base`` for
     ``horizon - 1`` more slots (``horizon >= T``: to the episode's end), ``samples`` times, in a
     private copy of the env (from the state ``uav_position``, ``aoi``, ``energy``, ``slot``; its own

@@ -1,14 +1,14 @@
 """Replay-buffer state that loads with ``torch.load(weights_only=True)``.
 
 TorchRL's prioritised sampler keeps its priorities in C++ segment trees, which the safe unpickler
-refuses; here they travel as plain tensors of their leaves.
+refuses; here they travel as plain tensors of their leaves. Only the buffer's public
+``state_dict``/``load_state_dict`` and their entries are read.
 """
 
 from __future__ import annotations
 
-import copy
-
 import torch
+from tensordict import TensorDict
 from torchrl.data import ReplayBuffer
 
 TREES = ("_sum_tree", "_min_tree")
@@ -20,7 +20,7 @@ def buffer_state_dict(buffer: ReplayBuffer) -> dict:
     sampler = state["_sampler"]
     for name in TREES:
         if name in sampler:
-            sampler[name] = sampler[name][torch.arange(buffer.sampler._max_capacity)]
+            sampler[name] = sampler[name][torch.arange(buffer.sampler.max_size)]
     return state
 
 
@@ -35,20 +35,14 @@ def load_buffer_state_dict(buffer: ReplayBuffer, state: dict) -> None:
     if saved > capacity:
         raise ValueError(f"the replay state holds {saved} slots: allowed at most the buffer's capacity {capacity}")
     if saved < capacity:
-        grow = capacity - saved
-        padded = copy.copy(rows)  # an OrderedDict whose _metadata holds each sub-tensordict's batch size
-        for key, value in rows.items():
-            padded[key] = torch.cat([value, value.new_zeros(grow, *value.shape[1:])])
-        padded._metadata = copy.deepcopy(getattr(rows, "_metadata", {}))
-        for meta in padded._metadata.values():
-            meta["batch_size"] = torch.Size([capacity, *meta["batch_size"][1:]])
-        state["_storage"] = dict(state["_storage"], _storage=padded)
+        stored = TensorDict().load_state_dict(rows, strict=False)  # the saved rows, (saved, ...)
+        grown = torch.cat([stored, stored.new_zeros(capacity - saved).to(stored.device)])
+        state["_storage"] = dict(state["_storage"], _storage=grown.state_dict())
         state["_writer"] = dict(state["_writer"], _cursor=state["_storage"]["_len"] % capacity)
-    sampler = state["_sampler"]
+    sampler, empty = state["_sampler"], buffer.sampler.state_dict()  # empty: trees of the new capacity
     for name in TREES:
         if name in sampler:
-            tree = copy.deepcopy(getattr(buffer.sampler, name))
-            leaves = sampler[name]
+            tree, leaves = empty[name], sampler[name]
             tree[torch.arange(leaves.numel())] = leaves
             sampler[name] = tree
     buffer.load_state_dict(state)

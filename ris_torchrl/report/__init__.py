@@ -48,14 +48,13 @@ from .tables import (
     results_table,
     table_summaries,
     trajectory_table,
-    welch_rows,
     write_convergence,
     write_distances,
     write_seeds,
     write_tables,
-    write_tests,
     written_provenance,
 )
+from .welch_tables import welch_rows, write_tests
 
 __all__ = ["Run", "collect", "expected_runs", "main", "report", "summarize"]
 

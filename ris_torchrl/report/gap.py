@@ -18,7 +18,7 @@ from ..envs import SystemConfig
 from ..policies.rollout import HEURISTIC_BASES
 from ..scenarios import HELD_OUT, SUITE, TEST_NAME, test_parts, test_set, with_overrides
 from .runs import Run
-from .tables import _markdown, write_markdown
+from .tables import markdown_table, write_markdown
 
 KEYS = ("return", "aoi", "energy_per_slot", "decision_ms")  # a method's means per scenario
 GAP_COLUMNS = [
@@ -147,7 +147,7 @@ def write_gap(rows: list[dict], out: Path, note: str = "") -> list[dict]:
         ]
         for s in summaries
     ]
-    lines = _markdown(columns, table) + [
+    lines = markdown_table(columns, table) + [
         "",
         "Gap: (best-known return - the method's mean return) / |best-known return|, in %, per scenario; the "
         "best-known return of a scenario is the best mean over every method in this table. AoI / bound: the "

@@ -15,7 +15,7 @@ from ..envs import SystemConfig
 from ..scenarios import HELD_OUT, SUITE, TEST_NAME, test_parts, test_set, with_overrides
 from .runs import Run
 from .stats import summarize
-from .tables import _cell, _markdown, write_markdown
+from .tables import markdown_table, mean_cell, write_markdown
 
 
 def _system(config) -> SystemConfig:
@@ -100,19 +100,19 @@ def write_heldout(rows: list[dict], out: Path, note: str = "") -> None:
         [
             row["scenario"],
             str(row["n"]),
-            _cell(row["policy_return_mean"], row["policy_return_ci95"], 0),
+            mean_cell(row["policy_return_mean"], row["policy_return_ci95"], 0),
             f"{row['greedy_return_mean']:.0f}",
-            _cell(row["difference_mean"], row["difference_ci95"], 0),
+            mean_cell(row["difference_mean"], row["difference_ci95"], 0),
             "" if math.isnan(row["specialist_return"]) else f"{row['specialist_return']:.0f}",
-            _cell(row["policy_aoi_mean"], row["policy_aoi_ci95"], 2),
+            mean_cell(row["policy_aoi_mean"], row["policy_aoi_ci95"], 2),
             f"{row['greedy_aoi_mean']:.2f}",
-            _cell(row["policy_energy_per_slot_mean"], row["policy_energy_per_slot_ci95"], 1),
+            mean_cell(row["policy_energy_per_slot_mean"], row["policy_energy_per_slot_ci95"], 1),
             f"{row['greedy_energy_per_slot_mean']:.1f}",
         ]
         for row in rows
     ]
     summary = layout_statistics(rows)
-    lines = _markdown(HELDOUT_COLUMNS, table) + [
+    lines = markdown_table(HELDOUT_COLUMNS, table) + [
         "",
         "Zero-shot evaluation of each seed's returned policy (mean ± 95 % confidence half-width across "
         "seeds, Student t); difference: the policy's return minus Greedy's on the same episodes, per seed.",
@@ -125,7 +125,7 @@ def write_heldout(rows: list[dict], out: Path, note: str = "") -> None:
                 "",
                 f"Over the {stats['layouts']} {part}: mean return {stats['policy_return']:.1f} against "
                 f"Greedy's {stats['greedy_return']:.1f}; paired difference of the per-scenario means "
-                f"{_cell(stats['difference_mean'], stats['difference_ci95'], 1)} (95 % interval over them, "
+                f"{mean_cell(stats['difference_mean'], stats['difference_ci95'], 1)} (95 % interval over them, "
                 f"Student t; p = {stats['p_value']:.2g}); above Greedy on {stats['wins']} of {stats['layouts']}.",
             ]
     write_markdown(out / "heldout.md", lines, note)

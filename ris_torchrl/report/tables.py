@@ -8,7 +8,7 @@ import re
 from pathlib import Path
 
 from .runs import Run, common_generations
-from .stats import summarize, welch
+from .stats import summarize
 
 SUMMARY_COLUMNS = {
     "aoi": ("average AoI (slots)", 2),
@@ -100,12 +100,12 @@ def convergence_table(groups: dict[tuple, list[Run]], keys: list[str]) -> tuple[
 
 def write_convergence(generations: list[int], rows: list[dict], keys: list[str], out: Path, note: str = "") -> None:
     """``convergence.md``: the evaluation return per group at ``generations`` (mean ± 95 % CI), then ``note``."""
-    lines = _markdown(
+    lines = markdown_table(
         keys + ["seeds"] + [f"return at generation {g}" for g in generations],
         [
             [format_value(row[k]) for k in keys]
             + [str(row["n"])]
-            + [_cell(row[f"return_{g}_mean"], row[f"return_{g}_ci95"], 0) for g in generations]
+            + [mean_cell(row[f"return_{g}_mean"], row[f"return_{g}_ci95"], 0) for g in generations]
             for row in rows
         ],
     )
@@ -121,7 +121,8 @@ def format_value(value) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-def _markdown(header: list[str], rows: list[list[str]]) -> list[str]:
+def markdown_table(header: list[str], rows: list[list[str]]) -> list[str]:
+    """The lines of a Markdown table of ``header`` and the cells of ``rows``."""
     return ["| " + " | ".join(header) + " |", "|" + " --- |" * len(header)] + [
         "| " + " | ".join(cells) + " |" for cells in rows
     ]
@@ -132,7 +133,8 @@ def write_markdown(file: Path, lines: list[str], note: str = "") -> None:
     file.write_text("\n".join(lines + (["", note] if note else [])) + "\n")
 
 
-def _cell(mean: float, ci: float, digits: int) -> str:
+def mean_cell(mean: float, ci: float, digits: int) -> str:
+    """``mean ± ci`` with ``digits`` decimals (the mean alone where the interval is NaN)."""
     return f"{mean:.{digits}f}" if math.isnan(ci) else f"{mean:.{digits}f} ± {ci:.{digits}f}"
 
 
@@ -189,62 +191,6 @@ def table_summaries(rows: list[dict], keys: list[str]) -> dict[tuple, dict[str, 
     }
 
 
-def welch_rows(summaries: dict[tuple, dict[str, dict]], keys: list[str], reference: dict[str, str]) -> list[dict]:
-    """Welch's t-test of each group against its reference group, for each metric: the group with
-    the ``reference`` values (key -> value) in place of its own and its other keys unchanged;
-    ``summaries`` from `group_summaries` or `table_summaries`."""
-    index = {tuple(format_value(v) for v in group): group for group in summaries}
-    rows = []
-    for group, metrics in summaries.items():
-        wanted = tuple(reference.get(k, format_value(v)) for k, v in zip(keys, group))
-        other = index.get(wanted)
-        if other is None or other == group:
-            continue
-        for metric, values in metrics.items():
-            baseline = summaries[other][metric]
-            against = {"reference": ", ".join(map(format_value, other)), "metric": metric}
-            counts = {"n": values["n"], "n_reference": baseline["n"]}
-            rows.append({**dict(zip(keys, group)), **against, **counts, **welch(values, baseline)})
-    return rows
-
-
-def write_tests(rows: list[dict], keys: list[str], reference: dict[str, str], out: Path, note: str = "") -> None:
-    """``tests.csv`` (all numbers) and ``tests.md``: per group and metric, the difference of means
-    from the reference group, its 95 % interval (Welch) and the two-sided p-value; then ``note``."""
-    out.mkdir(parents=True, exist_ok=True)
-    header = [*keys, "reference", "metric", "n", "n_reference", "diff", "low", "high", "p", "df"]
-    with (out / "tests.csv").open("w", newline="") as stream:
-        writer = csv.DictWriter(stream, header)
-        writer.writeheader()
-        writer.writerows(rows)
-    digits = {metric: d for metric, (_, d) in SUMMARY_COLUMNS.items()}
-
-    def interval(row: dict) -> list[str]:
-        if math.isnan(row["p"]):  # no spread on either side (deterministic methods), or a single seed
-            return ["-", "-"]
-        d = digits[row["metric"]]
-        return [f"[{row['low']:.{d}f}, {row['high']:.{d}f}]", f"{row['p']:.2g}"]
-
-    table = [
-        [
-            *(format_value(row[k]) for k in keys),
-            row["metric"],
-            f"{row['diff']:+.{digits[row['metric']]}f}",
-            *interval(row),
-        ]
-        for row in rows
-    ]
-    named = ", ".join(f"{k}={v}" for k, v in reference.items())
-    lines = _markdown([*keys, "metric", "difference", "95 % interval", "p"], table)
-    legend = (
-        f"Each group against the group with {named} (its other values the same): Welch's two-sided t-test across "
-        "seeds (unequal variances), difference of the means with its 95 % interval; - where neither side varies "
-        "across seeds (or one has a single seed): the difference is exact, or untested."
-    )
-    lines += ["", legend]
-    write_markdown(out / "tests.md", lines, note)
-
-
 def write_tables(
     rows: list[dict],
     keys: list[str],
@@ -262,12 +208,12 @@ def write_tables(
         writer.writeheader()
         writer.writerows(rows)
     header = keys + ["seeds"] + [label for label, _ in SUMMARY_COLUMNS.values()]
-    lines = _markdown(
+    lines = markdown_table(
         header,
         [
             [format_value(row[key]) for key in keys]
             + [str(row["n"])]
-            + [_cell(row[f"{m}_mean"], row[f"{m}_ci95"], digits) for m, (_, digits) in SUMMARY_COLUMNS.items()]
+            + [mean_cell(row[f"{m}_mean"], row[f"{m}_ci95"], digits) for m, (_, digits) in SUMMARY_COLUMNS.items()]
             for row in rows
         ],
     )
@@ -288,14 +234,14 @@ def write_tables(
 def write_distances(rows: list[dict], keys: list[str], out: Path, note: str = "") -> None:
     """``trajectory.md``: the UAV's mean distance to the nearest RIS and to the scheduled device
     per group (mean ± 95 % CI)."""
-    lines = _markdown(
+    lines = markdown_table(
         keys + ["seeds", "mean distance to the RIS (m)", "mean distance to the scheduled device (m)"],
         [
             [format_value(row[k]) for k in keys]
             + [
                 str(row["n"]),
-                _cell(row["ris_distance_mean"], row["ris_distance_ci95"], 1),
-                _cell(row["device_distance_mean"], row["device_distance_ci95"], 1),
+                mean_cell(row["ris_distance_mean"], row["ris_distance_ci95"], 1),
+                mean_cell(row["device_distance_mean"], row["device_distance_ci95"], 1),
             ]
             for row in rows
         ],
