@@ -18,17 +18,14 @@ from collections.abc import Callable, Iterable, Iterator
 
 import numpy as np
 import torch
-from omegaconf import DictConfig
 from tensordict import TensorDictBase
 from tqdm import tqdm
 
-from .envs import SystemConfig
-from .method import LearningMethod, method_class
+from .method import LearningMethod
 from .run_directory import RunDirectory
-from .run_files import finish, reference_levels
-from .scenarios import evaluate_test_set
+from .run_files import evaluate_test_set, finish, reference_levels
 from .selection import Selection
-from .settings import check_settings, trainer_settings, typed
+from .settings import RunSettings
 
 
 class TrainingDiverged(RuntimeError):
@@ -36,15 +33,13 @@ class TrainingDiverged(RuntimeError):
 
 
 class TrainingRun:
-    """One run of ``cfg`` in ``run_dir`` (every setting checked here, before anything is written)."""
+    """One run of ``settings`` (`ris_torchrl.settings.run_settings`, every setting checked) in ``run_dir``."""
 
-    def __init__(self, cfg: DictConfig, run_dir):
-        check_settings(cfg)
-        self.cfg, self.system = cfg, SystemConfig.from_config(cfg.env)
-        self.trainer = typed(trainer_settings(method_class(cfg.algo)), cfg.trainer, "trainer", strict=False)
-        self.directory = RunDirectory(run_dir, cfg)
-        self.selection = Selection(self.system, self.trainer, cfg.device)
-        seed_processes(cfg.seed)
+    def __init__(self, settings: RunSettings, run_dir):
+        self.settings, self.system, self.trainer = settings, settings.system, settings.trainer
+        self.directory = RunDirectory(run_dir, settings)
+        self.selection = Selection(self.system, self.trainer, settings.device)
+        seed_processes(settings.seed)
 
     def train(self, method: LearningMethod) -> dict:
         """Train ``method`` for the generations left (restored on ``resume=``); its final files and summary."""
@@ -63,7 +58,7 @@ class TrainingRun:
 
     def evaluate_only(self, make_policy: Callable) -> dict:
         """A method that does not learn: evaluate ``make_policy`` (``env -> policy``) and write the run's files."""
-        return self.finish(make_policy, learned=False, progress=f"{self.cfg.algo.name} (evaluation)")
+        return self.finish(make_policy, learned=False, progress=f"{self.settings.algo.name} (evaluation)")
 
     def generation(self, method: LearningMethod, generation: int) -> dict:
         """One generation of ``method``: its row (the shared entries, then the method's own)."""
@@ -83,7 +78,7 @@ class TrainingRun:
         on ``trainer.checkpoint_every``; the first Ctrl-C stops after the current generation with
         a checkpoint, a second at once."""
         interrupted, done = install_interrupt_flag(), self.directory.state.generation
-        self.progress = progress_bar(self.trainer, done, self.cfg.algo.name)
+        self.progress = progress_bar(self.trainer, done, self.settings.algo.name)
         try:
             for generation in range(done + 1, self.trainer.generations + 1):
                 yield generation
@@ -106,15 +101,15 @@ class TrainingRun:
         write the run's files. ``progress``: a progress bar's title over the slots."""
         title = progress if self.trainer.progress else None
         summary, rollout, env = self.selection.evaluate(make_policy, self.trainer.eval_seed, title)
-        state, cfg = self.directory.state, self.cfg
+        state, settings = self.directory.state, self.settings
         history = state.history if learned else [{"generation": 0, **{f"eval_{k}": v for k, v in summary.items()}}]
         levels = None
         if learned:  # its selection and the references beside it
             summary["selected_generation"] = state.selected_generation
-            levels = reference_levels(cfg)
-        if cfg.get("test"):  # the experiment's held-out test set (ris_torchrl.scenarios)
-            evaluate_test_set(cfg, make_policy, reference_levels, self.directory.path)
-        return finish(self.directory.path, cfg.algo.name, summary, rollout, env, history, levels)
+            levels = reference_levels(self.system, self.trainer, settings.seed, settings.device)
+        if settings.test:  # the experiment's held-out test set (ris_torchrl.scenarios)
+            evaluate_test_set(settings, make_policy, self.directory.path)
+        return finish(self.directory.path, settings.algo.name, summary, rollout, env, history, levels)
 
 
 def seed_processes(seed: int) -> None:

@@ -44,8 +44,9 @@ class LearningMethod:
         self.algo, self.trainer, self.system, self.seed, self.device = algo, trainer, system, seed, device
 
     @classmethod
-    def check_config(cls, cfg: DictConfig) -> None:
-        """Checks across settings (``ValueError``, one line); each setting's own range is checked before."""
+    def check_config(cls, algo, system: SystemConfig) -> None:
+        """Checks across the typed ``algo.*`` settings and the system (``ValueError``, one line);
+        each setting's own range is checked before."""
 
     @classmethod
     def runs_on_any_device_count(cls, algo) -> bool:

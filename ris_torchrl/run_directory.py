@@ -7,25 +7,27 @@ from __future__ import annotations
 import contextlib
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
 from torchrl.checkpoint import GlobalRNGState
 from torchrl.record.loggers import get_logger
 
 from . import checkpoint
 from .run_files import write_metrics
+from .schemas import LoggerSettings
+from .settings import RunSettings
 
 
 class RunDirectory:
     """The files of one run under ``path``; ``config.yaml`` is written at once. ``state`` is the
     run's `ris_torchrl.checkpoint.RunState` (generations done, metrics rows, selected policy)."""
 
-    def __init__(self, path: str | Path, cfg: DictConfig):
-        self.path, self.resume_from = Path(path), cfg.resume
+    def __init__(self, path: str | Path, settings: RunSettings):
+        self.path, self.resume_from = Path(path), settings.resume
         self.path.mkdir(parents=True, exist_ok=True)
-        checkpoint.write_text_atomic(self.path / checkpoint.CONFIG_NAME, OmegaConf.to_yaml(cfg, resolve=True))
+        checkpoint.write_text_atomic(self.path / checkpoint.CONFIG_NAME, settings.config_yaml)
         self.state = checkpoint.RunState()
         self.saved_generation = None  # the generation of the checkpoint on disk
-        self.cfg, self.logger = cfg, None  # the logger starts with the first row
+        self.logging, self.name = settings.logger, settings.algo.name
+        self.logger = None  # it starts with the first row
 
     @property
     def checkpoint_file(self) -> Path:
@@ -66,15 +68,14 @@ class RunDirectory:
     def record(self, row: dict) -> None:
         """Append a generation's row to the history, the logger and metrics.csv."""
         self.state.history.append(row)
-        self.logger = self.logger or make_logger(self.cfg, self.path)
+        self.logger = self.logger or make_logger(self.logging, self.name, self.path)
         self.logger.log_metrics(row, step=row["generation"])
         write_metrics(self.path, self.state.history)
 
 
-def make_logger(cfg: DictConfig, run_dir: Path):
-    """A TorchRL logger: CSV (default), TensorBoard or W&B, writing under the run directory."""
-    backend = cfg.logger.backend
+def make_logger(settings: LoggerSettings, name: str, run_dir: Path):
+    """A TorchRL logger of experiment ``name``: CSV (default), TensorBoard or W&B, writing under the run directory."""
     kwargs = {}
-    if backend == "wandb":  # TorchRL hands only wandb_kwargs to wandb.init
-        kwargs["wandb_kwargs"] = {"project": cfg.logger.project, "mode": cfg.logger.get("mode", "offline")}
-    return get_logger(backend, logger_name=str(run_dir / "logs"), experiment_name=cfg.algo.name, **kwargs)
+    if settings.backend == "wandb":  # TorchRL hands only wandb_kwargs to wandb.init
+        kwargs["wandb_kwargs"] = {"project": settings.project, "mode": settings.mode or "offline"}
+    return get_logger(settings.backend, logger_name=str(run_dir / "logs"), experiment_name=name, **kwargs)

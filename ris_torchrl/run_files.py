@@ -7,9 +7,11 @@ from __future__ import annotations
 import csv
 import io
 import json
+import time
+from collections.abc import Callable
 from pathlib import Path
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 
 from . import checkpoint, conf
 from .envs import SystemConfig
@@ -17,26 +19,49 @@ from .evaluation import evaluate, save_trajectory
 from .method import method_class
 from .plotting import plot_curves
 from .provenance import provenance
+from .scenarios import TEST_NAME
+from .schemas import TrainerSettings
+from .settings import RunSettings
 
 REPORTED = ("aoi", "energy_per_slot", "upload_rate", "return")
 SUMMARY_NAME = "summary.json"  # written last: a run directory that holds it is finished
 REFERENCES_NAME = "references.json"  # the levels of trainer.references on the run's scenario
+TESTED = ("aoi", "energy_per_slot", "return")  # of each test scenario (test.json)
 
 
-def reference_levels(cfg: DictConfig) -> dict[str, dict[str, float]]:
-    """What ``ris-train algo=<name>`` reports on the run's scenario and evaluation episodes, for
-    each name of ``trainer.references`` (Greedy and Random by default; about a second each on the
-    default scenario): the heuristic as ``conf/algo/<name>.yaml`` defines it, its env settings
-    (Random's random phases, Greedy's AO-RIS) on top of the run's env."""
+def reference_levels(system: SystemConfig, trainer: TrainerSettings, seed: int, device) -> dict[str, dict[str, float]]:
+    """What ``ris-train algo=<name>`` reports on ``system`` with the run's evaluation episodes
+    (``trainer.eval_episodes`` of ``trainer.eval_seed``) and ``seed``, for each name of
+    ``trainer.references`` (Greedy and Random by default; about a second each on the default
+    scenario): the heuristic as ``conf/algo/<name>.yaml`` defines it, its env settings (Random's
+    random phases, Greedy's AO-RIS) on top of ``system``."""
     levels = {}
-    for name in cfg.trainer.references:
+    for name in trainer.references:
         reference = conf.preset(name)
-        system = SystemConfig.from_config(OmegaConf.merge(cfg.env, reference.get("env", {})))
-        episodes, seed = cfg.trainer.eval_episodes, cfg.trainer.eval_seed
-        policy = method_class(reference.algo).from_config(reference.algo, cfg.seed)
-        summary, _, _ = evaluate(policy, system, episodes, seed, cfg.device)
+        changes = OmegaConf.to_container(reference.env) if "env" in reference else {}
+        policy = method_class(reference.algo).from_config(reference.algo, seed)
+        summary, _, _ = evaluate(policy, system.replace(**changes), trainer.eval_episodes, trainer.eval_seed, device)
         levels[name] = {key: summary[key] for key in REPORTED}
     return levels
+
+
+def evaluate_test_set(run: RunSettings, make_policy: Callable, run_dir: Path) -> dict:
+    """Evaluate ``make_policy`` (``env -> policy``) on every test scenario of ``run`` with the
+    run's protocol (``trainer.eval_episodes`` of ``trainer.eval_seed``), beside the reference
+    methods' levels there (`reference_levels`); writes ``test.json`` (scenario -> {"policy": ...,
+    "greedy": ..., ...}, each with `TESTED`; the policy's also with ``decision_ms``, the
+    evaluation's wall-clock ms per slot and episode) and returns it."""
+    results, trainer = {}, run.trainer
+    for name, system in run.test.items():
+        start = time.perf_counter()
+        summary, _, _ = evaluate(make_policy, system, trainer.eval_episodes, trainer.eval_seed, run.device)
+        seconds = time.perf_counter() - start
+        results[name] = {"policy": {key: summary[key] for key in TESTED}}
+        results[name]["policy"]["decision_ms"] = 1000.0 * seconds / (system.n_slots * trainer.eval_episodes)
+        levels = reference_levels(system, trainer, run.seed, run.device)
+        results[name].update({ref: {key: v[key] for key in TESTED} for ref, v in levels.items()})
+    checkpoint.write_text_atomic(run_dir / TEST_NAME, json.dumps(results, indent=2))
+    return results
 
 
 def read_levels(run_dir: Path) -> dict[str, dict[str, float]]:

@@ -1,5 +1,6 @@
 """Scenarios named on the command line: a run's config with ``ris-eval``'s overrides on top, and
-the held-out test set of an experiment (``test:`` in its config), evaluated at a run's end.
+the held-out test set of an experiment (``test:`` in its config), each scenario as overrides of
+the run's config (evaluated at a run's end: `ris_torchrl.run_files.evaluate_test_set`).
 
 Test layouts are fixed layouts (``env.layout_seed`` from ``test.first_layout``) that no training
 stream draws and no selection sees: training draws its layouts from the env's generator (seeded by
@@ -11,22 +12,15 @@ set only reports.
 from __future__ import annotations
 
 import dataclasses
-import json
 import random
-import time
-from collections.abc import Callable
-from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from . import checkpoint
 from .conf import SCENARIO_NAMES, SCENARIOS
 from .envs import SystemConfig
-from .evaluation import evaluate
 
 EVAL_SETTINGS = ("trainer.eval_seed", "trainer.eval_episodes")  # besides env.* and scenario=
 TEST_NAME = "test.json"  # a run's results on its experiment's test set
-TESTED = ("aoi", "energy_per_slot", "return")
 # a test scenario is one fixed layout, devices and RISs, whatever the run trained on
 FIXED_LAYOUT = ["env.resample_layout=false", "env.resample_ris=false"]
 
@@ -112,25 +106,3 @@ def test_parts(cfg: DictConfig) -> dict[str, str]:
     shifted = {name: part for part, instances in shifted_sets(cfg).items() for name in instances}
     held_out = held_out_layouts(cfg)
     return {name: HELD_OUT if name in held_out else shifted.get(name, SUITE) for name in test_set(cfg)}
-
-
-def evaluate_test_set(
-    cfg: DictConfig, make_policy: Callable, levels: Callable[[DictConfig], dict], run_dir: Path
-) -> dict:
-    """Evaluate ``make_policy`` (``env -> policy``) on every scenario of `test_set` with the run's
-    protocol (``trainer.eval_episodes`` of ``trainer.eval_seed``), beside ``levels(scenario)``
-    (the reference methods' levels there, `ris_torchrl.run_files.reference_levels`); writes
-    ``test.json`` (scenario -> {"policy": ..., "greedy": ..., ...}, each with `TESTED`; the policy's
-    also with ``decision_ms``, the evaluation's wall-clock ms per slot and episode) and returns it."""
-    results = {}
-    for name, overrides in test_set(cfg).items():
-        scenario = with_overrides(cfg, overrides)
-        system = SystemConfig.from_config(scenario.env)
-        start = time.perf_counter()
-        summary, _, _ = evaluate(make_policy, system, cfg.trainer.eval_episodes, cfg.trainer.eval_seed, cfg.device)
-        seconds = time.perf_counter() - start
-        results[name] = {"policy": {key: summary[key] for key in TESTED}}
-        results[name]["policy"]["decision_ms"] = 1000.0 * seconds / (system.n_slots * cfg.trainer.eval_episodes)
-        results[name].update({ref: {key: v[key] for key in TESTED} for ref, v in levels(scenario).items()})
-    checkpoint.write_text_atomic(run_dir / TEST_NAME, json.dumps(results, indent=2))
-    return results

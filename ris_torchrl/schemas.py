@@ -68,6 +68,15 @@ class TopSettings:
 
 
 @dataclass
+class LoggerSettings:
+    """``logger.*``: the TorchRL logger of a run's metrics (``conf/logger/*.yaml``; ``mode`` W&B's alone)."""
+
+    backend: str
+    project: str
+    mode: str | None = None
+
+
+@dataclass
 class HeldOutSettings:
     """``test.*``: an experiment's held-out test set (`ris_torchrl.scenarios.test_set`)."""
 

@@ -5,18 +5,67 @@ method's ``algo.*`` by its class's ``settings`` (and ``check_config`` for checks
 the model's ``env.*`` fields are `SystemConfig`'s. The same dataclasses are the schemas of the
 package's YAMLs (Hydra's ConfigStore, `ris_torchrl.train.register_configs`), so a value of the
 wrong type fails when the config is composed; a method's settings of its own are typed by
-`typed` when its run starts."""
+`typed` when its run starts. `run_settings` does both at ``ris-train``'s entry: below it, a run
+reads typed settings (`RunSettings`), not the config."""
 
 from __future__ import annotations
 
 import dataclasses
 
-from omegaconf import DictConfig, OmegaConf, open_dict
+from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
 
 from .envs.config import SystemConfig
 from .method import learns, method_class
 from .rules import Rule, absent_settings, check, rules_of
-from .schemas import HeldOutSettings, MethodSettings, TopSettings, TrainerSettings
+from .scenarios import test_set, with_overrides
+from .schemas import HeldOutSettings, LoggerSettings, MethodSettings, TopSettings, TrainerSettings
+
+
+@dataclasses.dataclass(frozen=True)
+class RunSettings:
+    """One run's settings, typed once from its composed config (`run_settings`): the method's
+    class and its ``algo.*``, the ``trainer.*`` its class reads, the system, the test scenarios
+    of ``test.*`` (name -> system), the logger, the top-level keys, and the config as
+    ``config.yaml`` holds it."""
+
+    method: type
+    algo: MethodSettings
+    trainer: TrainerSettings
+    system: SystemConfig
+    test: dict[str, SystemConfig]
+    logger: LoggerSettings
+    seed: int
+    device: str
+    threads: int | None
+    portable: bool
+    resume: str | None
+    config_yaml: str
+
+
+def run_settings(cfg: DictConfig) -> RunSettings:
+    """`check_settings`, then each part of ``cfg`` as its dataclass, then a learner's checks
+    across settings (its class's ``check_config``): ``ValueError``, one line, for a value outside
+    its range, a missing or unknown key, a test scenario that does not fit."""
+    check_settings(cfg)
+    cls = method_class(cfg.algo)
+    algo, system = typed(method_settings(cls), cfg.algo, "algo", strict=learns(cls)), SystemConfig.from_config(cfg.env)
+    if learns(cls):
+        cls.check_config(algo, system)
+    scenarios = {name: SystemConfig.from_config(with_overrides(cfg, o).env) for name, o in test_set(cfg).items()}
+    return RunSettings(
+        method=cls,
+        algo=algo,
+        trainer=typed(trainer_settings(cls), cfg.trainer, "trainer", strict=False),
+        system=system,
+        test=scenarios,
+        logger=typed(LoggerSettings, cfg.logger, "logger"),
+        seed=cfg.seed,
+        device=cfg.device,
+        threads=cfg.threads,
+        portable=cfg.portable,
+        resume=cfg.resume,
+        config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
+    )
 
 
 def method_settings(cls: type) -> type[MethodSettings]:
@@ -31,8 +80,7 @@ def trainer_settings(cls: type) -> type[TrainerSettings]:
 
 def check_settings(cfg: DictConfig) -> None:
     """Raise ``ValueError`` for the first setting outside its allowed range: the top-level and
-    ``test.*`` keys, then the ``trainer.*`` keys the method reads, then its ``algo.*`` keys and
-    its own checks."""
+    ``test.*`` keys, then the ``trainer.*`` keys the method reads, then its ``algo.*`` keys."""
 
     def check_all(prefix: str, settings: type) -> None:
         for key, rule in rules_of(settings).items():
@@ -48,22 +96,22 @@ def check_settings(cfg: DictConfig) -> None:
     cls = method_class(cfg.algo)
     check_all("trainer.", trainer_settings(cls))
     check_all("algo.", method_settings(cls))
-    if learns(cls):
-        cls.check_config(cfg)
 
 
 def typed(settings: type, node: DictConfig, prefix: str, *, strict: bool = True):
     """The dataclass ``settings`` filled from the config ``node`` (``prefix``: its key, for the
-    error): every field from the node, and (``strict``) no key of the node outside the fields;
-    ``ValueError`` (one line) naming the first key that is missing or unknown."""
+    error): every field from the node (a field with a default may be absent), and (``strict``)
+    no key of the node outside the fields; ``ValueError`` (one line) naming the first key that
+    is missing or unknown."""
     fields = [field.name for field in dataclasses.fields(settings)]
     values = OmegaConf.to_container(node, resolve=True)
-    missing = [name for name in fields if name not in values]
+    optional = {f.name for f in dataclasses.fields(settings) if f.default not in (dataclasses.MISSING, MISSING)}
+    missing = [name for name in fields if name not in values and name not in optional]
     unknown = [key for key in values if key not in fields] if strict else []
     if missing or unknown:
         key, what = (missing[0], "is missing") if missing else (unknown[0], "is not a setting")
         raise ValueError(f"{prefix}.{key} {what}: allowed the fields of {settings.__name__} ({', '.join(fields)})")
-    return settings(**{name: values[name] for name in fields})
+    return settings(**{name: values[name] for name in fields if name in values})
 
 
 def with_settings_added_since(cfg: DictConfig) -> DictConfig:

@@ -29,12 +29,12 @@ from .envs import SystemConfig
 from .harness import TrainingDiverged, TrainingRun
 from .hppo import HybridPPOSettings
 from .loops.offpolicy_settings import OffPolicySettings
-from .method import learns, method_class
+from .method import learns
 from .policies.heuristics import GreedySettings
 from .policies.rollout import RolloutSettings
 from .run_files import SUMMARY_NAME, standing
 from .schemas import MethodSettings, ReplayTrainerSettings
-from .settings import typed, with_settings_added_since
+from .settings import run_settings, with_settings_added_since
 
 # the schema group's dataclasses by name (conf.SCHEMAS, the names ris-train --help lists)
 SCHEMA_CLASSES = {
@@ -64,14 +64,13 @@ register_configs()
 
 def train(cfg: DictConfig, run_dir: str | Path) -> dict:
     """Train (or, for a method that does not learn, evaluate) ``cfg.algo`` and write the run
-    directory; returns the summary. The method is the class ``algo.method`` names, built from its
-    typed settings."""
-    run = TrainingRun(cfg, run_dir)
-    cls = method_class(cfg.algo)
+    directory; returns the summary. The config is typed here, once (`run_settings`): the method is
+    the class ``algo.method`` names, built from its typed settings."""
+    settings = run_settings(cfg)
+    run, cls = TrainingRun(settings, run_dir), settings.method
     if not learns(cls):
-        return run.evaluate_only(cls.from_config(cfg.algo, cfg.seed))
-    algo = typed(cls.settings, cfg.algo, "algo")
-    return run.train(cls(algo, run.trainer, run.system, cfg.seed, cfg.device))
+        return run.evaluate_only(cls.from_config(settings.algo, settings.seed))
+    return run.train(cls(settings.algo, settings.trainer, settings.system, settings.seed, settings.device))
 
 
 def resolve_resume(cfg: DictConfig) -> tuple[DictConfig, Path]:

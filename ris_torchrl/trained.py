@@ -15,7 +15,8 @@ from .evaluation import evaluate
 from .run_files import REPORTED, finish, read_levels, reference_levels, standing
 from .saved_runs import check_runs_on, saved_run, trained_policy
 from .scenarios import with_overrides
-from .settings import check_settings
+from .schemas import TrainerSettings
+from .settings import check_settings, typed
 from .train import EXIT_BAD_INPUT  # a bad override, or a policy that cannot run there
 
 
@@ -39,7 +40,8 @@ def main(args: argparse.Namespace) -> None:
     summary, rollout, eval_env = evaluate(policy, system, cfg.trainer.eval_episodes, cfg.trainer.eval_seed)
     # the references' levels on these episodes: the run's own, or computed anew for other ones
     same_episodes = not args.overrides and args.episodes is None
-    levels = read_levels(run_dir) if same_episodes else reference_levels(cfg)
+    trainer = typed(TrainerSettings, cfg.trainer, "trainer", strict=False)
+    levels = read_levels(run_dir) if same_episodes else reference_levels(system, trainer, cfg.seed, cfg.device)
     if args.overrides:  # another scenario: the training curve is not this scenario's
         out = args.out or run_dir / "eval" / ",".join(args.overrides).replace("/", "_")
         history = [{"generation": 0, **{f"eval_{k}": summary[k] for k in REPORTED}}]

@@ -24,7 +24,7 @@ from ris_torchrl.loops import OffPolicyMethod
 from ris_torchrl.report import report
 from ris_torchrl.rules import rules_of
 from ris_torchrl.schemas import ReplayTrainerSettings
-from ris_torchrl.settings import check_settings
+from ris_torchrl.settings import run_settings
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 FIELDS = [field.name for field in dataclasses.fields(SystemConfig)]
@@ -35,8 +35,7 @@ def compose_and_check(*overrides: str):
     """What ris-train does before anything runs: compose, check the settings, build the model."""
     with initialize_config_module("ris_torchrl.conf", version_base=None):
         cfg = compose("config", overrides=list(overrides))
-    check_settings(cfg)
-    return cfg, SystemConfig.from_config(cfg.env)
+    return cfg, run_settings(cfg).system
 
 
 def one_line_naming(error: BaseException, key: str) -> bool:

@@ -1,21 +1,19 @@
 """ris-train's loggers: each backend gets its settings and writes under the run directory."""
 
 import pytest
-from omegaconf import OmegaConf
 
 from ris_torchrl.run_directory import make_logger
+from ris_torchrl.schemas import LoggerSettings
 
 
 def config(backend, **settings):
-    return OmegaConf.create(
-        {"logger": {"backend": backend, "project": "ris-test", **settings}, "algo": {"name": "ipdqn"}}
-    )
+    return LoggerSettings(backend=backend, project="ris-test", **settings)
 
 
 def test_wandb_logger_gets_project_and_mode(tmp_path, monkeypatch):
     pytest.importorskip("wandb")
     monkeypatch.setenv("WANDB_SILENT", "true")
-    logger = make_logger(config("wandb", mode="offline"), tmp_path)
+    logger = make_logger(config("wandb", mode="offline"), "ipdqn", tmp_path)
     try:
         logger.log_metrics({"eval_aoi": 12.5}, step=1)
         run = logger.experiment
@@ -27,7 +25,7 @@ def test_wandb_logger_gets_project_and_mode(tmp_path, monkeypatch):
 
 
 def test_csv_logger_writes_under_the_run_directory(tmp_path):
-    logger = make_logger(config("csv"), tmp_path)
+    logger = make_logger(config("csv"), "ipdqn", tmp_path)
     logger.log_metrics({"eval_aoi": 12.5, "loss_value": 0.25}, step=3)
     files = {path.name for path in (tmp_path / "logs").rglob("*.csv")}
     assert {"eval_aoi.csv", "loss_value.csv"} <= files

@@ -1,6 +1,5 @@
 """Scenarios named on the command line and the held-out test set, on configs built by hand."""
 
-import json
 import re
 
 import pytest
@@ -53,38 +52,6 @@ def test_the_test_set_is_the_held_out_layouts_then_the_scenarios_each_on_a_fixed
     assert scenarios.test_set(cfg) == {**held_out, "two_ris": [*FIXED, "scenario=two_ris"]}
     assert list(scenarios.test_set(cfg)) == ["layout1000", "layout1001", "two_ris"]
     assert scenarios.held_out_layouts(run_config()) == {} and scenarios.test_set(run_config()) == {}
-
-
-def test_the_test_set_is_evaluated_with_the_runs_protocol_beside_the_reference_levels(tmp_path, monkeypatch):
-    """Each scenario evaluated on trainer.eval_episodes of trainer.eval_seed, its fixed layout;
-    test.json holds the policy's and each reference's aoi, energy per slot and return, and the
-    policy's decision time."""
-    evaluated = []
-
-    def evaluate(make_policy, system, episodes, seed, device):
-        evaluated.append((system, make_policy, episodes, seed, device))
-        summary = {"aoi": float(system.layout_seed), "energy_per_slot": 2.0, "return": -3.0, "upload_rate": 0.5}
-        return summary, None, None
-
-    monkeypatch.setattr(scenarios, "evaluate", evaluate)
-    cfg = run_config(first_layout=1000, layouts=1, scenarios=["two_ris"])
-    cfg.env.resample_layout = True
-    reference = {"aoi": 4.0, "energy_per_slot": 5.0, "return": -6.0, "upload_rate": 0.1}
-    results = scenarios.evaluate_test_set(cfg, "make_policy", lambda scenario: {"greedy": reference}, tmp_path)
-    assert [protocol for _, *protocol in evaluated] == [["make_policy", 3, 7, "cpu"]] * 2
-    systems = [system for system, *_ in evaluated]
-    layouts = [(s.layout_seed, s.resample_layout, s.resample_ris) for s in systems]
-    assert layouts == [(1000, False, False), (0, False, False)]
-    assert systems[1].ris_positions == [[100.0, 300.0, 20.0], [300.0, 100.0, 20.0]]
-    greedy = {"aoi": 4.0, "energy_per_slot": 5.0, "return": -6.0}
-    expected = {
-        "layout1000": {"policy": {"aoi": 1000.0, "energy_per_slot": 2.0, "return": -3.0}, "greedy": greedy},
-        "two_ris": {"policy": {"aoi": 0.0, "energy_per_slot": 2.0, "return": -3.0}, "greedy": greedy},
-    }
-    assert json.loads((tmp_path / "test.json").read_text()) == results
-    for name in expected:  # the policy's decision time: ms per slot and episode of its evaluation
-        assert 0.0 <= results[name]["policy"].pop("decision_ms") < 1000.0
-    assert results == expected
 
 
 def test_each_test_scenario_is_in_its_part_of_the_test_set():

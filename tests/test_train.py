@@ -18,6 +18,7 @@ from ris_torchrl.harness import TrainingRun
 from ris_torchrl.method import LearningMethod
 from ris_torchrl.modules.ppo import candidate_action
 from ris_torchrl.run_files import standing
+from ris_torchrl.settings import run_settings
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 
@@ -153,7 +154,7 @@ def test_the_harness_runs_a_method_from_outside_the_package(tmp_path):
     """`TrainingRun.train` runs any `LearningMethod`: evaluations, the selection of the returned
     policy on validation, the checkpoint and the run's files."""
     cfg = config("algo=hppo_candidates", "trainer.generations=3", "trainer.eval_every=1")
-    run = TrainingRun(cfg, tmp_path)
+    run = TrainingRun(run_settings(cfg), tmp_path)
     summary = run.train(CandidateSearch(None, run.trainer, run.system, cfg.seed))
     rows = [row for row in run.directory.state.history if "val_return" in row]
     best = max(rows, key=lambda row: row["val_return"])

@@ -6,7 +6,6 @@ bottom: ``trainer.envs`` whole episodes of the stochastic policy from a TorchRL 
 from __future__ import annotations
 
 import torch
-from omegaconf import DictConfig
 from tensordict import TensorDict, TensorDictBase
 
 from ..collectors import episodes_collector
@@ -28,16 +27,15 @@ class HybridPPOMethod(LearningMethod):
     settings = HybridPPOSettings
 
     @classmethod
-    def check_config(cls, cfg: DictConfig) -> None:
+    def check_config(cls, algo, system) -> None:
         """The checks across settings: the attention heads divide the embedding; a device-count
         range needs the network and the action that any count fits, and layouts drawn per episode."""
-        algo = cfg.algo
         dim = algo.embed_dim
         check("algo.heads", algo.heads, (lambda heads: dim % heads == 0, f"a divisor of algo.embed_dim={dim}"))
         fits = algo.network == "attention" and algo.action == "candidates"
         allowed = "null unless algo.network=attention and algo.action=candidates"
         check("algo.train_devices", algo.train_devices, (lambda counts: counts is None or fits, allowed))
-        if algo.train_devices is not None and not cfg.env.resample_layout:
+        if algo.train_devices is not None and not system.resample_layout:
             raise ValueError(
                 f"algo.train_devices={list(algo.train_devices)} needs env.resample_layout=true (a layout per count)"
             )

@@ -88,10 +88,10 @@ class OffPolicyMethod(LearningMethod):
     trainer_settings = ReplayTrainerSettings
 
     @classmethod
-    def check_config(cls, cfg: DictConfig) -> None:
+    def check_config(cls, algo, system) -> None:
         """The checks across settings: a GA population needs a P-DQN critic; eps_end <= eps_init;
         the initial charging time within the slot."""
-        algo, t_d = cfg.algo, cfg.env.t_d
+        t_d = system.t_d
         if algo.population and algo.kind != "pdqn":
             raise ValueError(
                 f"algo.population={algo.population!r} is invalid with algo.kind={algo.kind}: allowed 0 "

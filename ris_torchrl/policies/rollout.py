@@ -75,7 +75,7 @@ class RolloutPolicy(RulePolicy):
     @staticmethod
     def options(algo, seed: int) -> dict:
         keys = ("base", "sim_phase", "horizon", "samples", "score")
-        return {key: algo[key] for key in keys} | {"seed": seed}
+        return {key: getattr(algo, key) for key in keys} | {"seed": seed}
 
     def __init__(
         self,
