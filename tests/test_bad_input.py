@@ -24,7 +24,7 @@ from ris_torchrl.loops import OffPolicyMethod
 from ris_torchrl.report import report
 from ris_torchrl.rules import rules_of
 from ris_torchrl.schemas import ReplayTrainerSettings
-from ris_torchrl.settings import run_settings
+from ris_torchrl.settings import check_settings, run_settings
 
 SMOKE = ["trainer=smoke", "trainer.progress=false", "threads=1"]
 FIELDS = [field.name for field in dataclasses.fields(SystemConfig)]
@@ -92,6 +92,18 @@ def test_known_bad_values_are_refused_with_the_range(override, allowed):
     with pytest.raises(ValueError) as info:
         compose_and_check(*override.split(), "algo.eps_init=0.5" if "eps_end" in override else "seed=0")
     assert override.split("=")[0].split(".")[-1] in str(info.value) and allowed in str(info.value)
+
+
+def test_checks_across_settings_run_at_a_runs_start_not_on_an_evaluation_scenario():
+    """A learner trained on drawn device counts (`algo.train_devices`, layouts drawn per episode)
+    is evaluated by ris-eval on one fixed layout: the ranges hold there (`check_settings`), and
+    only a run's start (`run_settings`) refuses the pair."""
+    overrides = ["algo=generalist", "algo.train_devices=[5,8]", "env.resample_layout=false"]
+    with initialize_config_module("ris_torchrl.conf", version_base=None):
+        cfg = compose("config", overrides=overrides)
+    check_settings(cfg)
+    with pytest.raises(ValueError, match="algo.train_devices=\\[5, 8\\] needs env.resample_layout=true"):
+        run_settings(cfg)
 
 
 @pytest.mark.parametrize(
