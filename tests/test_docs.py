@@ -244,13 +244,13 @@ RECORDS_HEADING = "## Dated records"
 def report_rows(directory: Path) -> dict[str, dict[str, str]]:
     """A report's rows by method: its seeds (``n``) and each summary metric's ``mean ± half-width``
     as its table shows it."""
-    from ris_torchrl.report.tables import SUMMARY_COLUMNS, _cell
+    from ris_torchrl.report.tables import SUMMARY_COLUMNS, mean_cell
 
     rows = {}
     for row in csv.DictReader((directory / "results.csv").open()):
         if "algo.name" in row and all(f"{metric}_mean" in row for metric in SUMMARY_COLUMNS):
             rows[row["algo.name"]] = {"n": row["n"]} | {
-                metric: _cell(float(row[f"{metric}_mean"]), float(row[f"{metric}_ci95"]), digits)
+                metric: mean_cell(float(row[f"{metric}_mean"]), float(row[f"{metric}_ci95"]), digits)
                 for metric, (_, digits) in SUMMARY_COLUMNS.items()
             }
     return rows
