@@ -21,8 +21,9 @@ from .envs import SystemConfig
 
 EVAL_SETTINGS = ("trainer.eval_seed", "trainer.eval_episodes")  # besides env.* and scenario=
 TEST_NAME = "test.json"  # a run's results on its experiment's test set
-# a test scenario is one fixed layout, devices and RISs, whatever the run trained on
-FIXED_LAYOUT = ["env.resample_layout=false", "env.resample_ris=false"]
+# a test scenario is one fixed layout of uniform devices, and fixed RISs, whatever the run
+# trained on (a run trained with env.layout=clustered, mixed or varied is tested on the same layouts)
+FIXED_LAYOUT = ["env.resample_layout=false", "env.resample_ris=false", "env.layout=uniform"]
 
 
 def with_overrides(cfg: DictConfig, overrides: list[str]) -> DictConfig:

@@ -7,7 +7,7 @@ from omegaconf import OmegaConf
 
 from ris_torchrl import scenarios
 
-FIXED = ["env.resample_layout=false", "env.resample_ris=false"]
+FIXED = ["env.resample_layout=false", "env.resample_ris=false", "env.layout=uniform"]
 
 
 def run_config(**test):
@@ -92,3 +92,16 @@ def test_the_shifted_sets_are_fixed_instances_of_another_deployment():
     assert scenarios.shifted_sets(cfg) == nested  # the same instances every time
     assert list(scenarios.test_set(cfg)) == ["layout1000", "layout1001", *sets]  # after the held-out layouts
     assert scenarios.shifted_sets(run_config(first_layout=1000, layouts=2, scenarios=[])) == {}
+
+
+def test_a_run_trained_on_other_layouts_is_tested_on_the_same_scenarios():
+    """Every test scenario is the same system whatever layouts and RISs the run trained on
+    (layouts drawn per episode, clustered or of every kind, RISs drawn anywhere)."""
+    from ris_torchrl.envs import SystemConfig
+
+    cfg = run_config(first_layout=1000, layouts=2, scenarios=["two_ris"], shifted=["ris_elsewhere", "mixed"])
+    cfg.env.ris_positions, cfg.env.x_max, cfg.env.y_max = [[200.0, 200.0, 20.0]], 400.0, 400.0
+    trained = OmegaConf.merge(cfg, {"env": {"layout": "varied", "resample_layout": True, "resample_ris": True}})
+    for overrides in scenarios.test_set(cfg).values():
+        expected = SystemConfig.from_config(scenarios.with_overrides(cfg, overrides).env)
+        assert SystemConfig.from_config(scenarios.with_overrides(trained, overrides).env) == expected
