@@ -1,0 +1,5 @@
+- seed=1
+- +experiment=generalize
+- algo.value_layers=1
+- +test.shifted=[ris_elsewhere,clustered,mixed]
+- threads=1
