@@ -99,6 +99,12 @@ def test_set(cfg: DictConfig) -> dict[str, list[str]]:
     return {**held_out_layouts(cfg), **suite, **shifted}
 
 
+def test_systems(cfg: DictConfig) -> dict[str, SystemConfig]:
+    """The system of each scenario of `test_set`, by name (``ValueError`` where one does not fit)."""
+    scenarios = test_set(cfg).items()
+    return {name: SystemConfig.from_config(with_overrides(cfg, overrides).env) for name, overrides in scenarios}
+
+
 HELD_OUT, SUITE = "held-out layouts", "suite"  # the parts of a test set besides the shifted sets
 
 

@@ -17,7 +17,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf, open_dict
 from .envs.config import SystemConfig
 from .method import learns, method_class
 from .rules import Rule, absent_settings, check, rules_of
-from .scenarios import test_set, with_overrides
+from .scenarios import test_systems
 from .schemas import HeldOutSettings, LoggerSettings, MethodSettings, TopSettings, TrainerSettings
 
 
@@ -25,8 +25,9 @@ from .schemas import HeldOutSettings, LoggerSettings, MethodSettings, TopSetting
 class RunSettings:
     """One run's settings, typed once from its composed config (`run_settings`): the method's
     class and its ``algo.*``, the ``trainer.*`` its class reads, the system, the test scenarios
-    of ``test.*`` (name -> system), the logger, the top-level keys, and the config as
-    ``config.yaml`` holds it."""
+    of ``test.*`` (name -> system), the logger, the seed, the device, ``resume``, and the config
+    as ``config.yaml`` holds it (``threads`` and ``portable`` act before it is built, in
+    `ris_torchrl.train.main`)."""
 
     method: type
     algo: MethodSettings
@@ -36,8 +37,6 @@ class RunSettings:
     logger: LoggerSettings
     seed: int
     device: str
-    threads: int | None
-    portable: bool
     resume: str | None
     config_yaml: str
 
@@ -51,18 +50,15 @@ def run_settings(cfg: DictConfig) -> RunSettings:
     algo, system = typed(method_settings(cls), cfg.algo, "algo", strict=learns(cls)), SystemConfig.from_config(cfg.env)
     if learns(cls):
         cls.check_config(algo, system)
-    scenarios = {name: SystemConfig.from_config(with_overrides(cfg, o).env) for name, o in test_set(cfg).items()}
     return RunSettings(
         method=cls,
         algo=algo,
         trainer=typed(trainer_settings(cls), cfg.trainer, "trainer", strict=False),
         system=system,
-        test=scenarios,
+        test=test_systems(cfg),
         logger=typed(LoggerSettings, cfg.logger, "logger"),
         seed=cfg.seed,
         device=cfg.device,
-        threads=cfg.threads,
-        portable=cfg.portable,
         resume=cfg.resume,
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
     )

@@ -31,16 +31,16 @@ def main(args: argparse.Namespace) -> None:
             cfg.trainer.eval_episodes = args.episodes
         check_settings(cfg)
         system = SystemConfig.from_config(cfg.env)
+        trainer = typed(TrainerSettings, cfg.trainer, "trainer", strict=False)
         check_runs_on(cfg.env.n_devices, trained)
         policy = trained_policy(state, cfg)
         policy(RISUAVEnv(system, batch_size=(1,)))  # the checkpoint's parameters fit the networks
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
-    summary, rollout, eval_env = evaluate(policy, system, cfg.trainer.eval_episodes, cfg.trainer.eval_seed)
+    summary, rollout, eval_env = evaluate(policy, system, trainer.eval_episodes, trainer.eval_seed)
     # the references' levels on these episodes: the run's own, or computed anew for other ones
     same_episodes = not args.overrides and args.episodes is None
-    trainer = typed(TrainerSettings, cfg.trainer, "trainer", strict=False)
     levels = read_levels(run_dir) if same_episodes else reference_levels(system, trainer, cfg.seed, cfg.device)
     if args.overrides:  # another scenario: the training curve is not this scenario's
         out = args.out or run_dir / "eval" / ",".join(args.overrides).replace("/", "_")

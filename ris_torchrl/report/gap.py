@@ -14,9 +14,8 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from ..bounds import aoi_lower_bound
-from ..envs import SystemConfig
 from ..policies.rollout import HEURISTIC_BASES
-from ..scenarios import HELD_OUT, SUITE, TEST_NAME, test_parts, test_set, with_overrides
+from ..scenarios import HELD_OUT, SUITE, TEST_NAME, test_parts, test_systems
 from .runs import Run
 from .tables import markdown_table, write_markdown
 
@@ -62,8 +61,8 @@ def gap_rows(runs: list[Run]) -> list[dict]:
     for run in tested:
         by_method.setdefault(method_name(run), []).append(json.loads((run.directory / TEST_NAME).read_text()))
     rows = []
-    for scenario, overrides in test_set(cfg).items():
-        bound = aoi_lower_bound(SystemConfig.from_config(with_overrides(cfg, overrides).env))
+    for scenario, system in test_systems(cfg).items():
+        bound = aoi_lower_bound(system)
         entries = {}
         for name, results in by_method.items():
             found = [result[scenario]["policy"] for result in results if scenario in result]
