@@ -45,10 +45,11 @@ def test_the_max_weight_index_is_the_expected_drop_of_the_squared_age(p):
     assert torch.allclose(MaxWeightPolicy.index(ages, torch.tensor(p)), drop)
 
 
-def two_devices(far_age: float, near_age: float):
-    """A UAV at the corner, a device near it and one across the area, buffers full."""
+def two_devices(far_age: float, near_age: float, **system):
+    """A UAV at the corner, a device near it and one across the area, buffers full (``system``:
+    other settings of the `SystemConfig`)."""
     config = SystemConfig(
-        n_devices=2, device_positions=[[30.0, 0.0], [380.0, 380.0]], ris_positions=[[200.0, 200.0, 20.0]]
+        n_devices=2, device_positions=[[30.0, 0.0], [380.0, 380.0]], ris_positions=[[200.0, 200.0, 20.0]], **system
     )
     env = RISUAVEnv(config, batch_size=(1,), seed=0)
     state = env.reset()
@@ -56,9 +57,11 @@ def two_devices(far_age: float, near_age: float):
     return env, state
 
 
-def test_the_service_slots_are_those_of_stepping_the_move_rule():
-    """s_n is the first k >= 1 at which device n can upload after k moves toward its waypoint."""
-    env, state = two_devices(far_age=10.0, near_age=9.0)
+@pytest.mark.parametrize("start", [[0.0, 0.0], [250.0, 60.0]])
+def test_the_service_slots_are_those_of_stepping_the_move_rule(start):
+    """s_n is the first k >= 1 at which device n can upload after k moves toward its waypoint,
+    from the corner and from a start with a device on either side (moves of both signs)."""
+    env, state = two_devices(far_age=10.0, near_age=9.0, uav_start=start)
     policy = MaxWeightPolicy(env)
     position, energy = state["uav_position"], state["energy"]
     waypoints = policy.waypoints(position, energy)
@@ -72,7 +75,32 @@ def test_the_service_slots_are_those_of_stepping_the_move_rule():
             if tau <= env.config.t_d:
                 break
         assert slots[n].item() == k, n
-    assert slots[0].item() == 1 and slots[1].item() > 5
+    assert slots[1].item() > 5 and (slots[0].item() == 1 or start != [0.0, 0.0])
+
+
+def test_a_device_no_point_serves_takes_one_slot_more_than_crossing_the_area():
+    """With packets no channel carries within a slot, s_n = ceil(max(x_max, y_max) / a_max) + 1."""
+    env, state = two_devices(far_age=10.0, near_age=9.0, z_min=1e12)
+    policy = MaxWeightPolicy(env)
+    position = state["uav_position"]
+    slots = policy.service_slots(position, policy.waypoints(position, state["energy"]))
+    assert slots.tolist() == [[400.0 / 20.0 + 1, 400.0 / 20.0 + 1]]
+
+
+def test_the_indices_score_the_devices_with_one_upload_per_service_slots():
+    """The priorities of the two-device state, by hand from p_n = 1 / s_n: Max-Weight p h (h + 2),
+    Whittle h (p h + 2 - p) / 2."""
+    env, state = two_devices(far_age=10.0, near_age=9.0)
+    position, aoi = state["uav_position"], state["aoi"]
+    for policy, by_hand in (
+        (MaxWeightPolicy, lambda h, p: p * h * (h + 2)),
+        (WhittlePolicy, lambda h, p: h * (p * h + 2 - p) / 2),
+    ):
+        chooser = policy(env)
+        waypoints = chooser.waypoints(position, state["energy"])
+        slots = chooser.service_slots(position, waypoints)[0].tolist()
+        expected = [by_hand(h, 1.0 / s) for h, s in zip(aoi[0].tolist(), slots)]
+        assert chooser.target_priority(position, aoi, waypoints)[0].tolist() == pytest.approx(expected), policy.__name__
 
 
 def target_move(policy, env, state) -> torch.Tensor:

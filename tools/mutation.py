@@ -40,6 +40,8 @@ TARGETS = {
     "ris_torchrl/collectors/population.py": ["test_ga.py", "test_collector.py"],
     "ris_torchrl/collectors/evolutionary.py": ["test_collector.py", "test_ga.py"],
     "ris_torchrl/policies/heuristics.py": ["test_heuristics.py", "test_baselines.py"],
+    "ris_torchrl/policies/candidates.py": ["test_heuristics.py", "test_attention.py"],
+    "ris_torchrl/policies/index.py": ["test_index_policies.py"],
     "ris_torchrl/policies/rollout.py": ["test_rollout.py", "test_rollout_planner.py"],
     "ris_torchrl/scenarios.py": ["test_scenarios.py"],
     "ris_torchrl/run_files.py": ["test_run_files.py"],
