@@ -277,3 +277,30 @@ def test_the_hybrid_actor_refuses_a_process_that_aggregates_log_probs():
         with pytest.raises(ValueError, match=r"composite_lp_aggregate\(\)=True is invalid"):
             build_hppo(hppo_algo("algo.network=mlp"), env)
         assert composite_lp_aggregate()  # the caller's choice is not overwritten
+
+
+@pytest.mark.e2e  # a ris-train run in process
+def test_a_run_started_from_another_starts_from_the_networks_it_returned(tmp_path):
+    """``algo.init_from``: the method's actor and value are the returned ones of that run (input
+    norms included), where a fresh start's are not; a directory without a checkpoint is refused."""
+    from ris_torchrl.hppo import HybridPPOMethod
+    from ris_torchrl.settings import run_settings
+
+    overrides = ["algo=generalist", "trainer.envs=8", "algo.minibatch_size=64", "algo.epochs=1"]
+    ris_train.train(config(*overrides, "trainer.generations=2"), tmp_path / "first")
+    returned = checkpoint.load(tmp_path / "first")
+
+    def networks(*more: str) -> dict:
+        settings = run_settings(config(*overrides, "seed=1", *more))
+        return HybridPPOMethod(settings.algo, settings.trainer, settings.system, settings.seed).current()
+
+    def same(params: TensorDict, stored: dict) -> bool:
+        stored = TensorDict(stored, batch_size=[])
+        return all(torch.equal(params.get(key), stored.get(key)) for key in stored.keys(True, True))
+
+    started = networks(f"algo.init_from={tmp_path / 'first'}")
+    assert same(started["actor"], returned["best_actor"]) and same(started["critic"], returned["best_critic"])
+    fresh = networks()
+    assert not same(fresh["actor"], returned["best_actor"]) and not same(fresh["critic"], returned["best_critic"])
+    with pytest.raises(ValueError, match="algo.init_from"):
+        run_settings(config(*overrides, f"algo.init_from={tmp_path / 'nowhere'}"))

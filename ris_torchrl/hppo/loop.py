@@ -15,7 +15,7 @@ from ..modules.hybrid_distribution import BLOCK
 from ..modules.ppo import collection_policy
 from ..objectives import learning_reward
 from ..rules import check
-from .models import attention_inputs, build_hppo, policy_factory
+from .models import attention_inputs, build_hppo, load_returned_networks, policy_factory
 from .settings import HybridPPOSettings
 from .update import estimate_advantages, ppo_update, update_input_norms
 
@@ -52,6 +52,8 @@ class HybridPPOMethod(LearningMethod):
         self.training = system.replace(random_start=trainer.exploring_starts, phase=algo.train_phase or system.phase)
         self.env = RISUAVEnv(self.training, batch_size=(trainer.envs,), device=device, seed=seed)
         self.agent = build_hppo(algo, self.env)
+        if algo.init_from:  # fine-tuning: start from a trained run's returned networks
+            load_returned_networks(self.agent, algo.init_from)
         self.collector = episodes_collector(self.env, self.agent.policy)
         self.optimizer = torch.optim.Adam(self.agent.loss.parameters(), lr=algo.lr, eps=1e-5)
         self.schedule = torch.optim.lr_scheduler.LambdaLR(

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
+from ..checkpoint import CHECKPOINT_NAME
 from ..envs.config import PHASE_CONTROLLERS
 from ..rules import (
     BIG,
@@ -20,6 +22,11 @@ from ..rules import (
     setting,
 )
 from ..schemas import MethodSettings
+
+TRAINED_RUN = (
+    lambda v: isinstance(v, str) and (Path(v) / CHECKPOINT_NAME).is_file(),
+    f"a trained run's directory (with its {CHECKPOINT_NAME}) of the same network",
+)
 
 
 @dataclass
@@ -52,3 +59,4 @@ class HybridPPOSettings(MethodSettings):
     lmbda: float = setting(number(0, 1))
     reward_scale: float = setting(REWARD_SCALE)
     aoi_shaping: bool = setting(BOOLEAN)
+    init_from: str | None = setting(nullable(TRAINED_RUN), absent=None)

@@ -36,3 +36,4 @@ algo:
   lmbda: 0.95
   reward_scale: 0.01        # rewards enter the loss scaled (fitness is not)
   aoi_shaping: true         # potential-based shaping (loops.learning_reward)
+  init_from: null           # a trained run's directory (same network): start from the networks it returned (fine-tuning); null: fresh networks
