@@ -1,0 +1,8 @@
+- seed=0
+- +experiment=generalize
+- algo=symmetric
+- algo.base=/work/runs/eb/s0
+- +test.shifted=[ris_elsewhere,clustered,mixed]
+- launcher=serial
+- threads=1
+- trainer.progress=False
