@@ -67,6 +67,23 @@ def test_expected_runs_expand_params_and_task_overrides(tmp_path):
     assert all(r["trainer.generations"] == "10" for r in runs)
 
 
+def test_a_run_asked_with_an_interpolated_override_is_found_finished(tmp_path):
+    """A task override that names another setting (``algo.init_from=/runs/s${seed}``, one source run
+    per seed) is the run's own text, not the sweep config's value of ``seed``."""
+    root = write_sweep(tmp_path)
+    multirun = yaml.safe_load((root / "multirun.yaml").read_text())
+    multirun["seed"] = 0  # the composed config's own seed, which the task override must not be resolved with
+    multirun["hydra"]["overrides"]["task"].append("algo.init_from=/runs/s${seed}")
+    (root / "multirun.yaml").write_text(yaml.safe_dump(multirun))
+    for run in root.glob("algo=*"):
+        overrides = yaml.safe_load((run / ".hydra" / "overrides.yaml").read_text())
+        written = "algo.init_from=/runs/s$\\{seed\\}"  # as Hydra writes the run's own overrides
+        (run / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump([*overrides, written]))
+    rows = report([root], tmp_path / "out")
+    assert sum(row["n"] for row in rows) == 5
+    assert "5 of 6 runs finished" in (tmp_path / "out" / "results.md").read_text()
+
+
 def test_report_table_ci_and_missing(tmp_path):
     rows = report([write_sweep(tmp_path / "sweep")], tmp_path / "out")
     assert [row["algo.name"] for row in rows] == ["b", "a"]  # the sweep's order, not alphabetical

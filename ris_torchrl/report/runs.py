@@ -107,9 +107,9 @@ def is_run_directory(directory: Path) -> bool:
 
 def expected_runs(sweep_dir: Path) -> list[dict[str, str]]:
     """Every run the sweep asked for, as key -> value strings (the sweeper's product)."""
-    hydra = sweep_config(sweep_dir).hydra
-    params = hydra.sweeper.get("params") or {}
-    expanded = parse_overrides([f"{key}={value}" for key, value in params.items()] + list(hydra.overrides.task))
+    hydra = OmegaConf.to_container(sweep_config(sweep_dir).hydra, resolve=False)  # "${seed}" kept as the runs keep it
+    params = hydra["sweeper"].get("params") or {}
+    expanded = parse_overrides([f"{key}={value}" for key, value in params.items()] + list(hydra["overrides"]["task"]))
     keys = list(expanded)
     return [dict(zip(keys, values)) for values in itertools.product(*expanded.values())]
 
