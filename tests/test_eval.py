@@ -141,21 +141,10 @@ def test_the_rollout_planner_builds_on_a_trained_run(trained, monkeypatch):
         RolloutPolicy(env, base="nowhere")
 
 
-def test_the_symmetric_views_score_the_candidates_of_every_view_and_act_in_the_envs_frame(trained):
-    """The eight maps of a square keep distances and the area; the generalist in its eight views
-    picks one of the env's own candidates (absolute moves: a view's frame would show); with logits
-    that depend on distances only, plus a bonus in one view too small to move the mean, the choice
-    is the single view's best, not that view's."""
-    from ris_torchrl.augmentation import SymmetricPolicy, symmetries
-
-    points = torch.rand(50, 2) * 400
-    maps = symmetries(400.0, 400.0)
-    assert len(maps) == 8 and len(symmetries(400.0, 300.0)) == 4 and torch.equal(maps[0](points), points)
-    images = torch.stack([g(points) for g in maps])
-    pairwise = lambda p: (p[..., :, None, :] - p[..., None, :, :]).norm(dim=-1)  # noqa: E731
-    assert torch.allclose(pairwise(images), pairwise(points).expand(8, 50, 50), atol=1e-3)
-    assert ((images >= 0) & (images <= 400)).all()
-    assert len({tuple(g(torch.tensor([10.0, 30.0])).tolist()) for g in maps}) == 8
+def test_the_generalist_in_its_symmetric_views_acts_with_one_of_the_envs_own_candidates(trained):
+    """The generalist in its eight views picks one of the env's own candidates (absolute moves: a
+    view's frame would show). The maps and the choice over the views: tests/test_augmentation.py."""
+    from ris_torchrl.augmentation import SymmetricPolicy
 
     env = RISUAVEnv(SystemConfig(n_slots=5, n_devices=6, move_frame="absolute"), batch_size=(2,), seed=0)
     state = env.reset()
@@ -168,32 +157,3 @@ def test_the_symmetric_views_score_the_candidates_of_every_view_and_act_in_the_e
             torch.equal(acted["action", "discrete"][i], d) and torch.equal(acted["action", "params"][i], p)
             for d, p in options
         )
-
-    def distance_logits(view_env):
-        """Minus the distance from the UAV to each candidate's device; in view 1 of the eight, a
-        bonus lifting the farthest candidate just above the best."""
-
-        def act(td):
-            td = generalist(view_env)(td)
-            chosen = td["candidates", "discrete"]
-            devices = view_env.device_positions.gather(-2, chosen[..., None].expand(*chosen.shape, 2))
-            logits = -(devices - td["uav_position"][..., None, :]).norm(dim=-1)
-            if td.batch_dims == 2:  # the eight views
-                farthest = logits[1].argmin(-1, keepdim=True)
-                gap = logits[1].amax(-1, keepdim=True) - logits[1].gather(-1, farthest)
-                logits[1].scatter_add_(-1, farthest, gap + 1.0)
-            td["logits"] = logits
-            return td
-
-        return act
-
-    alone = distance_logits(env)(state.clone())
-    logits = alone["logits"]
-    assert ((logits.amax(-1) - logits.amin(-1)) > 1.0).all()  # a bonus of gap + 1 in one view moves the mean by less
-    chosen = SymmetricPolicy(env, distance_logits)(state.clone())
-    best = logits.argmax(-1)
-    assert torch.equal(chosen["action", "discrete"], alone["candidates", "discrete"].gather(-1, best[:, None])[:, 0])
-    expected = alone["candidates", "params"].gather(1, best[:, None, None].expand(2, 1, 18))[:, 0]
-    assert torch.equal(chosen["action", "params"], expected)
-    with pytest.raises(ValueError, match="base='greedy' is invalid: allowed a trained run's directory"):
-        SymmetricPolicy(env, "greedy")

@@ -42,6 +42,7 @@ TARGETS = {
     "ris_torchrl/policies/heuristics.py": ["test_heuristics.py", "test_baselines.py"],
     "ris_torchrl/policies/candidates.py": ["test_heuristics.py", "test_attention.py"],
     "ris_torchrl/policies/index.py": ["test_index_policies.py"],
+    "ris_torchrl/augmentation.py": ["test_augmentation.py"],
     "ris_torchrl/policies/rollout.py": ["test_rollout.py", "test_rollout_planner.py"],
     "ris_torchrl/scenarios.py": ["test_scenarios.py"],
     "ris_torchrl/run_files.py": ["test_run_files.py"],
