@@ -25,6 +25,16 @@ LOCK_NAME = ".lock"
 CHECKPOINT_KEYS = ("generation", "history", "agent", "best_actor", "best_critic", "selection")
 
 
+def holds_run(path) -> bool:
+    """Whether ``path`` (a string) is a run directory with its checkpoint (a setting naming a trained run)."""
+    return isinstance(path, str) and (Path(path) / CHECKPOINT_NAME).is_file()
+
+
+def returned_params(state: dict) -> dict[str, TensorDict]:
+    """The parameters of the policy a loaded checkpoint ``state`` returns, ``{"actor": ..., "critic": ...}``."""
+    return {name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")}
+
+
 @dataclass
 class RunState:
     """A run's own state, beside its method's: the generations done, the metrics rows, and the
@@ -64,8 +74,8 @@ class RunState:
     @classmethod
     def from_checkpoint(cls, state: dict) -> RunState:
         """The run's state in a loaded checkpoint (`load`)."""
-        params = {name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")}
         selection = state["selection"]
+        params = returned_params(state)
         return cls(state["generation"], state["history"], params, selection["val_return"], selection["generation"])
 
 

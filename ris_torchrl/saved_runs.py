@@ -7,7 +7,6 @@ from collections.abc import Callable
 from pathlib import Path
 
 from omegaconf import DictConfig
-from tensordict import TensorDict
 
 from . import checkpoint
 from .envs import RISUAVEnv, SystemConfig
@@ -34,7 +33,7 @@ def trained_policy(state: dict, cfg: DictConfig) -> Callable:
     config ``cfg``), built for each env it is given."""
     system = SystemConfig.from_config(cfg.env)
     make_policy = method_class(cfg.algo).policy_factory(cfg.algo, RISUAVEnv(system, batch_size=(1,)))
-    return make_policy({name: TensorDict(state[f"best_{name}"], batch_size=[]) for name in ("actor", "critic")})
+    return make_policy(checkpoint.returned_params(state))
 
 
 def saved_run(path: str | Path) -> tuple[dict, DictConfig, Path]:

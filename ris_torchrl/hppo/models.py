@@ -8,7 +8,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import torch
-from tensordict import TensorDict
 from tensordict.nn import TensorDictSequential
 from torchrl.envs import EnvBase
 from torchrl.modules import ValueOperator
@@ -129,9 +128,9 @@ def load_returned_networks(agent: HybridPPOAgent, run_dir) -> None:
     """Put the actor and value of the policy that the run at ``run_dir`` returned (its checkpoint's
     ``best_actor`` and ``best_critic``, input norms included) into ``agent``; `RunFileError` (one
     line) where the networks differ in shape."""
-    state = checkpoint.load(run_dir)
-    checkpoint.load_params(TensorDict(state["best_actor"], batch_size=[]), agent.actor)
-    checkpoint.load_params(TensorDict(state["best_critic"], batch_size=[]), agent.value)
+    returned = checkpoint.returned_params(checkpoint.load(run_dir))
+    checkpoint.load_params(returned["actor"], agent.actor)
+    checkpoint.load_params(returned["critic"], agent.value)
 
 
 def policy_factory(algo, env: EnvBase | None = None):

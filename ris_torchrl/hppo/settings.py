@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
-from ..checkpoint import CHECKPOINT_NAME
+from ..checkpoint import CHECKPOINT_NAME, holds_run
 from ..envs.config import PHASE_CONTROLLERS
 from ..rules import (
     BIG,
@@ -24,7 +23,7 @@ from ..rules import (
 from ..schemas import MethodSettings
 
 TRAINED_RUN = (
-    lambda v: isinstance(v, str) and (Path(v) / CHECKPOINT_NAME).is_file(),
+    holds_run,
     f"a trained run's directory (with its {CHECKPOINT_NAME}) of the same network",
 )
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from pathlib import Path
 
 import torch
 from tensordict import TensorDictBase
@@ -26,7 +25,7 @@ STATE_KEYS = ("uav_position", "aoi", "energy", "slot")
 # the heuristics a planner can build on by name (``algo.base``), each with Greedy's margin
 HEURISTIC_BASES = {"greedy": GreedyPolicy, "max_weight": MaxWeightPolicy, "whittle": WhittlePolicy}
 BASE = (
-    lambda v: isinstance(v, str) and (v in HEURISTIC_BASES or (Path(v) / checkpoint.CHECKPOINT_NAME).is_file()),
+    lambda v: isinstance(v, str) and (v in HEURISTIC_BASES or checkpoint.holds_run(v)),
     f"one of {', '.join(HEURISTIC_BASES)} or a trained run's directory",
 )
 
