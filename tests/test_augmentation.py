@@ -82,7 +82,44 @@ def test_the_views_take_the_candidate_of_the_best_mean_log_probability_in_the_en
         state = env.step(chosen)["next"]
 
 
+def fixed_scores(preferred: dict[int, float]):
+    """``env -> policy``: Greedy's candidates with logit ``preferred[k]`` on candidate k (0 on the
+    others), the same in every view."""
+
+    def on(view_env):
+        candidates = GreedyCandidates(view_env)
+
+        def act(td):
+            chosen, params = candidates(td)
+            logits = torch.zeros(chosen.shape)
+            for k, logit in preferred.items():
+                logits[..., k] = logit
+            td["candidates", "discrete"], td["candidates", "params"], td["logits"] = chosen, params, logits
+            return td
+
+        return act
+
+    return on
+
+
+def test_an_ensemble_takes_the_candidate_of_the_best_log_probability_averaged_over_its_runs():
+    """Two runs that prefer the candidates of devices 2 and 3 by 2 and both device 4's by 1.5:
+    each alone takes its own, the two together device 4's (mean logits 1, 1, 1.5), written as the
+    env's own candidate."""
+    env = RISUAVEnv(SystemConfig(n_slots=5, n_devices=6, move_frame="absolute"), batch_size=(3,), seed=0)
+    state = env.reset()
+    first, second = fixed_scores({3: 2.0, 5: 1.5}), fixed_scores({4: 2.0, 5: 1.5})
+    own = fixed_scores({})(env)(state.clone())
+    assert own["candidates", "discrete"][:, 3:6].tolist() == [[2, 3, 4]] * 3  # candidate 1 + n: device n's
+    for members, expected in (([first], 3), ([second], 4), ([first, second], 5)):
+        chosen = SymmetricPolicy(env, members)(state.clone())
+        assert torch.equal(chosen["action", "discrete"], own["candidates", "discrete"][..., expected])
+        assert torch.equal(chosen["action", "params"], own["candidates", "params"][..., expected, :])
+
+
 def test_a_heuristic_is_refused_as_the_base():
     env = RISUAVEnv(SystemConfig(n_slots=5, n_devices=6), batch_size=(2,), seed=0)
     with pytest.raises(ValueError, match="base='greedy' is invalid: allowed a trained run's directory"):
         SymmetricPolicy(env, "greedy")
+    with pytest.raises(ValueError, match="base='whittle' is invalid: allowed a trained run's directory"):
+        SymmetricPolicy(env, [fixed_scores({}), "whittle"])

@@ -386,6 +386,26 @@ def test_the_gap_table_measures_every_method_from_the_best_return_any_of_them_re
     assert summaries["a"]["shifted_gap_percent"] == {}  # no shifted set in this test set
 
 
+def test_the_gap_table_names_an_ensemble_by_its_runs(tmp_path):
+    """A method over a list of trained runs (``algo=symmetric algo.base=[...]``) is named by their
+    count and methods; one over a single run by that run's method."""
+    from ris_torchrl.report.gap import method_name
+    from ris_torchrl.report.runs import Run
+
+    def run(name, **algo):
+        directory = tmp_path / f"{name}{len(list(tmp_path.iterdir()))}"
+        directory.mkdir()
+        config = OmegaConf.create({"algo": {"name": name, **algo}})
+        (directory / "config.yaml").write_text(OmegaConf.to_yaml(config))
+        return Run(directory, {}, config, {})
+
+    a, b = run("a"), run("b")
+    gone = str(tmp_path / "sweep_x" / "seed0")
+    ensemble = run("symmetric", base=[str(a.directory), str(b.directory), str(a.directory), gone])
+    assert method_name(ensemble) == "symmetric over 4 runs (a, b, the runs of sweep_x)"
+    assert method_name(run("symmetric", base=str(b.directory))) == "symmetric over b"
+
+
 def test_the_gap_table_summarises_each_shifted_test_set(tmp_path):
     """With test.shifted, each shifted set's mean gap gets a column of its own (and an entry in
     gap.json), from that set's instances only."""

@@ -35,18 +35,24 @@ GAP_COLUMNS = [
 def method_name(run: Run) -> str:
     """The method a run stands for: ``algo.name``; a planner's with its base and budget (a trained
     base by its run's ``algo.name``, so the seeds of one base share a row; by its sweep's directory
-    where the run is gone)."""
+    where the run is gone); an ensemble of trained bases by their count and names."""
     algo = run.config.algo
     if "base" not in algo:
         return str(algo.name)
-    base = str(algo.base)
+    if OmegaConf.is_list(algo.base):
+        names = dict.fromkeys(base_name(str(base)) for base in algo.base)
+        return f"{algo.name} over {len(algo.base)} runs ({', '.join(names)})"
+    budget = f" (horizon {algo.horizon}, {algo.samples} samples)" if "horizon" in algo else ""
+    return f"{algo.name} over {base_name(str(algo.base))}{budget}"
+
+
+def base_name(base: str) -> str:
+    """A base by name: a heuristic's own, a trained run's ``algo.name``, or where the run is no
+    longer on this machine its sweep's directory."""
     config = Path(base) / "config.yaml"
     if config.is_file():
-        base = str(OmegaConf.load(config).algo.name)
-    elif base not in HEURISTIC_BASES:  # a trained run no longer on this machine: its sweep's name
-        base = f"the runs of {Path(base).parent.name}"
-    budget = f" (horizon {algo.horizon}, {algo.samples} samples)" if "horizon" in algo else ""
-    return f"{algo.name} over {base}{budget}"
+        return str(OmegaConf.load(config).algo.name)
+    return base if base in HEURISTIC_BASES else f"the runs of {Path(base).parent.name}"
 
 
 def gap_rows(runs: list[Run]) -> list[dict]:
