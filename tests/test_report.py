@@ -171,6 +171,41 @@ def test_a_run_directory_joins_a_report_as_the_run_another_experiment_asked_for(
     assert [(row["algo.name"], row["n"]) for row in rows] == [("b", 3), ("a", 3)]
 
 
+def test_a_sweep_of_another_method_at_the_same_seed_asks_for_runs_of_its_own(tmp_path):
+    """Two sweeps of one experiment, the first over ``seed`` (its method from the experiment),
+    the second ``algo=c seed=0 threads=1``: three runs asked, three finished (the second's run is
+    not the first's seed 0, which sets fewer keys), each in its own row."""
+
+    def sweep(root, params, task, runs):
+        root.mkdir()
+        multirun = {"report": {"x": "algo.name"}, "hydra": {"sweeper": {"params": params}, "overrides": {"task": task}}}
+        (root / "multirun.yaml").write_text(yaml.safe_dump(multirun))
+        for name, overrides, algo in runs:
+            run = root / name
+            (run / ".hydra").mkdir(parents=True)
+            (run / ".hydra" / "overrides.yaml").write_text(yaml.safe_dump(overrides))
+            (run / "config.yaml").write_text(yaml.safe_dump({"algo": {"name": algo}, "seed": 0}))
+            summary = {"algo": algo, "aoi": 10.0, "energy_per_slot": 100.0, "upload_rate": 0.1, "return": -10.0}
+            (run / "summary.json").write_text(json.dumps(summary))
+        return root
+
+    seeds = sweep(
+        tmp_path / "seeds",
+        {"seed": "range(2)"},
+        ["+experiment=gap"],
+        [(f"seed={s}", [f"seed={s}", "+experiment=gap"], "a") for s in (0, 1)],
+    )
+    other = sweep(
+        tmp_path / "other",
+        {"algo": "c"},
+        ["+experiment=gap", "seed=0", "threads=1"],
+        [("algo=c", ["algo=c", "+experiment=gap", "seed=0", "threads=1"], "c")],
+    )
+    rows = report([seeds, other], tmp_path / "out")
+    assert "3 of 3 runs finished" in (tmp_path / "out" / "results.md").read_text()
+    assert sorted((row["algo.name"], row["n"]) for row in rows) == [("a", 2), ("c", 1)]
+
+
 def test_report_refuses_a_reference_outside_its_keys(tmp_path):
     with pytest.raises(ValueError, match="report.reference has 'env.z_min': allowed the report's keys algo.name"):
         report(

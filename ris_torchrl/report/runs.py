@@ -157,16 +157,21 @@ def finished_runs(sweep_dir: Path) -> tuple[list[Run], dict[Path, str]]:
     return runs, broken
 
 
+# overrides that say how a run was launched, not what it computes
+LAUNCH_KEYS = ("+experiment", "launcher", "threads", "trainer.progress")
+
+
 def run_settings(overrides: dict[str, str]) -> dict[str, str]:
     """What identifies a run across sweeps: its overrides less the experiment that asked for it
-    (the same settings asked by two experiments, e.g. AO-IPDQN in ``compare`` and ``beat_greedy``,
-    are one run)."""
-    return {k: v for k, v in overrides.items() if k != "+experiment"}
+    and the way it was launched (`LAUNCH_KEYS`; the same settings asked by two experiments, e.g.
+    AO-IPDQN in ``compare`` and ``beat_greedy``, are one run)."""
+    return {k: v for k, v in overrides.items() if k not in LAUNCH_KEYS}
 
 
 def same_run(asked: dict[str, str], overrides: dict[str, str]) -> bool:
-    """Whether a run of ``overrides`` is the run ``asked``, whichever experiment asked for each."""
-    return asks_for(run_settings(asked), overrides)
+    """Whether a run of ``overrides`` is the run ``asked``, whichever experiment asked for each:
+    the same settings (a run of ``seed=0`` is not one of ``algo=greedy seed=0``)."""
+    return run_settings(asked) == run_settings(overrides)
 
 
 def asked_runs(directory: Path) -> list[dict[str, str]]:
@@ -182,8 +187,8 @@ def collect(
 ) -> tuple[list[Run], list[dict[str, str]], list[dict[str, str]], dict[Path, str]]:
     """Finished runs of one or more sweeps or run directories, the runs they asked for that none
     has finished (or whose files cannot be read), all the runs they asked for (each once: sweeps
-    run in parts, or two experiments, may ask for the same run, `same_run`; a run asked with more
-    overrides than an earlier one is that run), and the unreadable runs with the reason."""
+    run in parts, or two experiments, may ask for the same run, `same_run`), and the unreadable runs
+    with the reason."""
     runs, asked, broken = [], [], {}
     for sweep_dir in sweep_dirs:
         done, unreadable = finished_runs(sweep_dir)

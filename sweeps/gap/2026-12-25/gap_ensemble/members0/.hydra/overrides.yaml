@@ -1,0 +1,7 @@
+- seed=0
+- +experiment=gap
+- algo=symmetric
+- algo.base=[/work/runs/gg/s0,/work/runs/gg/s1,/work/runs/gg/s2,/work/runs/gg/s3,/work/runs/gg/s4]
+- launcher=serial
+- threads=1
+- trainer.progress=False

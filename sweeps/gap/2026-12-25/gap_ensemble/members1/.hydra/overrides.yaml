@@ -1,0 +1,7 @@
+- seed=0
+- +experiment=gap
+- algo=symmetric
+- algo.base=[/work/runs/gg/s0,/work/runs/gg/s1,/work/runs/gg/s2,/work/runs/gg/s3,/work/runs/gg/s4,/work/runs/eb/s0,/work/runs/eb/s1,/work/runs/eb/s2,/work/runs/eb/s3,/work/runs/eb/s4]
+- launcher=serial
+- threads=1
+- trainer.progress=False
