@@ -20,7 +20,7 @@ from .policies.rollout import BASE, HEURISTIC_BASES, base_policy
 from .rules import setting
 from .schemas import MethodSettings
 
-Base = str | Callable[[RISUAVEnv], Callable]  # a trained run's directory, or env -> policy
+PolicySource = str | Callable[[RISUAVEnv], Callable]  # a trained run's directory, or env -> policy
 POSITIONS = ("uav_position", "device_positions", "ris_positions")  # the state's points, mapped in each view
 STATE_KEYS = (*POSITIONS, "aoi", "energy", "slot")
 
@@ -72,7 +72,7 @@ class SymmetricPolicy(RulePolicy):
     def options(algo, seed: int) -> dict:
         return {"base": algo.base}
 
-    def __init__(self, env: RISUAVEnv, base: Base | Sequence[Base]):
+    def __init__(self, env: RISUAVEnv, base: PolicySource | Sequence[PolicySource]):
         super().__init__(env)
         bases = [base] if isinstance(base, str) or callable(base) else list(base)
         for one in bases:
