@@ -1,0 +1,5 @@
+- seed=2
+- +experiment=generalize
+- algo.embed_dim=32
+- +test.shifted=[ris_elsewhere,clustered,mixed]
+- threads=1
