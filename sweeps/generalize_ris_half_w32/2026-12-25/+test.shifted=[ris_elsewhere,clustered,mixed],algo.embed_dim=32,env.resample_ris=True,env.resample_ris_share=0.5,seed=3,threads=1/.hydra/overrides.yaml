@@ -1,0 +1,7 @@
+- seed=3
+- +experiment=generalize
+- env.resample_ris=True
+- env.resample_ris_share=0.5
+- algo.embed_dim=32
+- +test.shifted=[ris_elsewhere,clustered,mixed]
+- threads=1
