@@ -126,11 +126,6 @@ def run_overrides(overrides_file: Path) -> dict[str, str]:
     return {k: v[0] for k, v in parse_overrides(list(OmegaConf.load(overrides_file))).items()}
 
 
-def asks_for(asked: dict[str, str], overrides: dict[str, str]) -> bool:
-    """Whether a run of ``overrides`` is the run ``asked`` of a sweep (every asked value matches)."""
-    return all(overrides.get(k) == v for k, v in asked.items())
-
-
 def _load_run(directory: Path, overrides_file: Path) -> Run:
     overrides = run_overrides(overrides_file)
     summary = json.loads((directory / "summary.json").read_text())

@@ -21,7 +21,7 @@ from omegaconf import OmegaConf
 
 from ..method import learns as method_learns
 from ..method import method_class
-from .runs import asks_for, expected_runs, run_overrides, sweep_config
+from .runs import expected_runs, run_overrides, same_run, sweep_config
 
 FINISHED, RUNNING, INTERRUPTED, NOT_STARTED = "finished", "running", "interrupted", "not started"
 
@@ -104,7 +104,7 @@ def sweep_status(sweep_dir: Path) -> list[RunStatus]:
     found = [(run_overrides(file), file.parent.parent) for file in files]
     statuses = []
     for asked in expected_runs(sweep_dir):
-        directory = next((d for overrides, d in found if asks_for(asked, overrides)), None)
+        directory = next((d for overrides, d in found if same_run(asked, overrides)), None)
         statuses.append(run_status(directory, asked) if directory else RunStatus(asked, NOT_STARTED))
     return statuses
 
