@@ -118,10 +118,11 @@ def write_text_atomic(file: str | Path, text: str) -> Path:
 
 
 def load_params(params: TensorDictBase, module: torch.nn.Module) -> None:
-    """Put the parameters ``params`` of a checkpoint into ``module`` (``TensorDict.to_module``),
-    after checking that they fit: each of them names a tensor of ``module`` of the same shape and
-    each of ``module``'s parameters is among them, else `RunFileError` naming the first that
-    differs (a checkpoint of another network size, device count or version of the code)."""
+    """Copy the parameters ``params`` of a checkpoint into ``module``'s own tensors, in place (a
+    loss or an optimiser that holds them trains the loaded values), after checking that they fit:
+    each of them names a tensor of ``module`` of the same shape and each of ``module``'s
+    parameters is among them, else `RunFileError` naming the first that differs (a checkpoint of
+    another network size, device count or version of the code)."""
 
     def shapes(tensors: TensorDictBase) -> dict[str, tuple]:
         return {".".join(k) if isinstance(k, tuple) else k: tuple(v.shape) for k, v in tensors.items(True, True)}
@@ -135,7 +136,8 @@ def load_params(params: TensorDictBase, module: torch.nn.Module) -> None:
             f"the checkpoint's parameters do not fit this network: {key} has shape "
             f"{theirs.get(key, 'none')} in the checkpoint and {mine.get(key, 'none')} here"
         )
-    params.to_module(module)
+    with torch.no_grad():
+        TensorDict.from_module(module).update_(params)
 
 
 def find_checkpoint(path: str | Path) -> Path:

@@ -290,17 +290,22 @@ def test_a_run_started_from_another_starts_from_the_networks_it_returned(tmp_pat
     ris_train.train(config(*overrides, "trainer.generations=2"), tmp_path / "first")
     returned = checkpoint.load(tmp_path / "first")
 
-    def networks(*more: str) -> dict:
+    def method(*more: str) -> HybridPPOMethod:
         settings = run_settings(config(*overrides, "seed=1", *more))
-        return HybridPPOMethod(settings.algo, settings.trainer, settings.system, settings.seed).current()
+        return HybridPPOMethod(settings.algo, settings.trainer, settings.system, settings.seed)
 
     def same(params: TensorDict, stored: dict) -> bool:
         stored = TensorDict(stored, batch_size=[])
         return all(torch.equal(params.get(key), stored.get(key)) for key in stored.keys(True, True))
 
-    started = networks(f"algo.init_from={tmp_path / 'first'}")
+    tuned = method(f"algo.init_from={tmp_path / 'first'}")
+    started = tuned.current()
     assert same(started["actor"], returned["best_actor"]) and same(started["critic"], returned["best_critic"])
-    fresh = networks()
+    # what the loss trains is what the collection policy runs: the loaded values, and one update moves them
+    assert same(tuned.agent.loss.actor_network_params.data, returned["best_actor"])
+    tuned.update(tuned.collect())
+    assert not same(tuned.current()["actor"], returned["best_actor"])
+    fresh = method().current()
     assert not same(fresh["actor"], returned["best_actor"]) and not same(fresh["critic"], returned["best_critic"])
     with pytest.raises(ValueError, match="algo.init_from"):
         run_settings(config(*overrides, f"algo.init_from={tmp_path / 'nowhere'}"))
