@@ -441,6 +441,41 @@ def test_the_gap_table_names_an_ensemble_by_its_runs(tmp_path):
     assert method_name(run("symmetric", base=str(b.directory))) == "symmetric over b"
 
 
+def test_the_gap_table_gathers_the_runs_trained_on_each_test_layout_in_one_row(tmp_path):
+    """``+experiment=gap_tuned``: one run a layout, each trained and tested on its own layout,
+    share one row named by their start and budget; the table holds every run's scenarios (the
+    first run's test set has one layout only)."""
+    from ris_torchrl.report.gap import gap_rows, method_summaries
+    from ris_torchrl.report.runs import Run
+
+    def run(name, layouts, results, env=None, **algo):
+        directory = tmp_path / f"{name}{len(list(tmp_path.iterdir()))}"
+        directory.mkdir()
+        test = {"layouts": layouts, "first_layout": 1000 if env is None else env["layout_seed"], "scenarios": []}
+        env = {"n_devices": 10, **(env or {})}
+        config = OmegaConf.create(
+            {"algo": {"name": name, **algo}, "env": env, "test": test, "trainer": {"generations": 20}}
+        )
+        (directory / "config.yaml").write_text(OmegaConf.to_yaml(config))
+        entry = lambda ret: {"policy": {"return": ret, "aoi": 10.0, "energy_per_slot": 1.0, "decision_ms": 1.0}}  # noqa: E731
+        (directory / "test.json").write_text(json.dumps({k: entry(r) for k, r in results.items()}))
+        return Run(directory, {}, config, {})
+
+    base = run("generalist", 2, {"layout1000": -100, "layout1001": -200})
+    start = str(base.directory)
+    tuned = [
+        run("generalist", 1, {f"layout{seed}": ret}, {"resample_layout": False, "layout_seed": seed}, init_from=start)
+        for seed, ret in ((1001, -190), (1000, -105))
+    ]
+    rows = gap_rows([*tuned, base])
+    name = "generalist from generalist, 20 generations on each test layout"
+    assert [row["scenario"] for row in rows if row["method"] == name] == ["layout1001", "layout1000"]
+    summaries = {s["method"]: s for s in method_summaries(rows)}
+    assert summaries[name]["best_known_on"] == 1 and summaries[name]["layouts"] == 2
+    assert summaries["generalist"]["layouts"] == 2 and summaries["generalist"]["best_known_on"] == 1
+    assert summaries[name]["layout_gap_percent"] == pytest.approx(100 * 5 / 100 / 2)
+
+
 def test_the_gap_table_summarises_each_shifted_test_set(tmp_path):
     """With test.shifted, each shifted set's mean gap gets a column of its own (and an entry in
     gap.json), from that set's instances only."""

@@ -35,8 +35,12 @@ GAP_COLUMNS = [
 def method_name(run: Run) -> str:
     """The method a run stands for: ``algo.name``; a planner's with its base and budget (a trained
     base by its run's ``algo.name``, so the seeds of one base share a row; by its sweep's directory
-    where the run is gone); an ensemble of trained bases by their count and names."""
+    where the run is gone); an ensemble of trained bases by their count and names; a run trained on
+    its one test layout with its start and budget, so that the runs of every layout share a row."""
     algo = run.config.algo
+    if trains_on_its_test_layout(run.config):
+        start = f" from {base_name(str(algo.init_from))}" if algo.get("init_from") else ""
+        return f"{algo.name}{start}, {run.config.trainer.generations} generations on each test layout"
     if "base" not in algo:
         return str(algo.name)
     if OmegaConf.is_list(algo.base):
@@ -44,6 +48,13 @@ def method_name(run: Run) -> str:
         return f"{algo.name} over {len(algo.base)} runs ({', '.join(names)})"
     budget = f" (horizon {algo.horizon}, {algo.samples} samples)" if "horizon" in algo else ""
     return f"{algo.name} over {base_name(str(algo.base))}{budget}"
+
+
+def trains_on_its_test_layout(cfg) -> bool:
+    """A run trained on one fixed layout that is its test set's only one (``+experiment=gap_tuned``)."""
+    test, env = cfg.get("test"), cfg.get("env", {})
+    one_layout = test is not None and test.get("layouts") == 1 and not test.get("scenarios")
+    return one_layout and env.get("resample_layout") is False and test.first_layout == env.get("layout_seed")
 
 
 def base_name(base: str) -> str:
@@ -61,13 +72,18 @@ def gap_rows(runs: list[Run]) -> list[dict]:
     tested = [run for run in runs if (run.directory / TEST_NAME).is_file()]
     if not tested:
         return []
-    cfg = tested[0].config
-    parts = test_parts(cfg)
-    by_method: dict[str, list[dict]] = {}
-    for run in tested:
+    parts, systems, by_method, seen = {}, {}, {}, set()
+    for run in tested:  # the scenarios of every run's test set, in the order first met
         by_method.setdefault(method_name(run), []).append(json.loads((run.directory / TEST_NAME).read_text()))
+        key = OmegaConf.to_yaml(OmegaConf.masked_copy(run.config, ["env", "test"]))
+        if key not in seen:
+            seen.add(key)
+            for name, part in test_parts(run.config).items():
+                parts.setdefault(name, part)
+            for name, system in test_systems(run.config).items():
+                systems.setdefault(name, system)
     rows = []
-    for scenario, system in test_systems(cfg).items():
+    for scenario, system in systems.items():
         bound = aoi_lower_bound(system)
         entries = {}
         for name, results in by_method.items():
