@@ -34,6 +34,7 @@ EXPERIMENTS = {
     "scenarios": "bars.png",
     "generalize": "heldout.png",
     "gap": "gap.png",
+    "gap_tuned": "gap.png",
     "greedy_parts": "bars.png",
     "specialists": None,  # its held-out figure is drawn beside a generalize sweep
 }  # smoke/phases runs in test_docs.py::test_reproduce, through the reproduce tutorial
@@ -99,8 +100,10 @@ def test_ablation_switches_back_one_deviation_per_row():
 
 
 PAPER_EXPERIMENTS = [
-    n for n in EXPERIMENTS if n not in ("learning", "scenarios", "generalize", "gap", "greedy_parts", "specialists")
-]  # greedy_parts: deterministic, one seed; specialists: one seed a layout
+    n
+    for n in EXPERIMENTS
+    if n not in ("learning", "scenarios", "generalize", "gap", "gap_tuned", "greedy_parts", "specialists")
+]  # greedy_parts: deterministic, one seed; specialists and gap_tuned: one seed a layout
 
 
 @pytest.mark.parametrize("name", [*PAPER_EXPERIMENTS, "phases"])
@@ -125,6 +128,17 @@ def test_generalize_trains_the_generalist_on_random_layouts_and_tests_on_held_ou
     assert specialists["algo"]["name"] == "hppo_candidates" and not specialists["env"]["resample_layout"]
     layouts = specialists["hydra"]["sweeper"]["params"]["env.layout_seed"].split(",")
     assert all(1000 <= int(seed) < 1020 for seed in layouts)
+
+
+def test_gap_tuned_trains_on_each_held_out_layout_and_tests_there_only():
+    """+experiment=gap_tuned: one run a held-out layout of generalize's test set, each on that one
+    layout, tested on it alone, in a directory named by it."""
+    config = compose("+experiment=gap_tuned", "env.layout_seed=1007")
+    assert not config["env"]["resample_layout"] and config["algo"]["name"] == "generalist"
+    assert OmegaConf.create(config).test == {"layouts": 1, "first_layout": 1007, "scenarios": []}
+    sweep = config["hydra"]["sweeper"]["params"]
+    assert (sweep["env.layout_seed"], sweep["seed"]) == ("range(1000,1020)", "0")
+    assert config["hydra"]["sweep"]["subdir"] == "layout${env.layout_seed}"
 
 
 def test_the_test_set_is_fixed_layouts_whatever_the_run_trained_on():

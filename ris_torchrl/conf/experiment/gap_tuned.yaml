@@ -23,6 +23,7 @@ test:
 hydra:
   sweep:
     dir: multirun/gap_tuned/${now:%Y-%m-%d_%H-%M-%S}
+    subdir: layout${env.layout_seed}   # not the override names: algo.init_from is a path
   sweeper:
     params:
       env.layout_seed: range(1000,1020)
