@@ -445,7 +445,7 @@ def test_the_gap_table_gathers_the_runs_trained_on_each_test_layout_in_one_row(t
     """``+experiment=gap_tuned``: one run a layout, each trained and tested on its own layout,
     share one row named by their start and budget; the table holds every run's scenarios (the
     first run's test set has one layout only)."""
-    from ris_torchrl.report.gap import gap_rows, method_summaries
+    from ris_torchrl.report.gap import gap_rows, method_summaries, write_gap
     from ris_torchrl.report.runs import Run
 
     def run(name, layouts, results, env=None, **algo):
@@ -474,6 +474,8 @@ def test_the_gap_table_gathers_the_runs_trained_on_each_test_layout_in_one_row(t
     assert summaries[name]["best_known_on"] == 1 and summaries[name]["layouts"] == 2
     assert summaries["generalist"]["layouts"] == 2 and summaries["generalist"]["best_known_on"] == 1
     assert summaries[name]["layout_gap_percent"] == pytest.approx(100 * 5 / 100 / 2)
+    write_gap(rows, tmp_path / "out")  # no suite scenario: a dash, not nan
+    assert f"| {name} | 1 | 2.50 | 5.00 | 1 of 2 | 1.85 | - | 1 |" in (tmp_path / "out" / "gap.md").read_text()
 
 
 def test_the_gap_table_summarises_each_shifted_test_set(tmp_path):

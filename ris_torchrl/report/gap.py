@@ -144,6 +144,11 @@ def method_summaries(rows: list[dict]) -> list[dict]:
     return sorted(summaries, key=lambda s: (math.isnan(s["layout_gap_percent"]), s["layout_gap_percent"]))
 
 
+def two_decimals(value: float) -> str:
+    """A table cell: two decimals, a dash where the method has no scenario of that part."""
+    return "-" if math.isnan(value) else f"{value:.2f}"
+
+
 def write_gap(rows: list[dict], out: Path, note: str = "") -> list[dict]:
     """``gap.csv`` (every scenario and method) and ``gap.md`` (one row per method,
     `method_summaries`); returns the summaries."""
@@ -158,12 +163,12 @@ def write_gap(rows: list[dict], out: Path, note: str = "") -> list[dict]:
         [
             s["method"],
             str(s["runs"]),
-            f"{s['layout_gap_percent']:.2f}",
-            f"{s['worst_layout_gap_percent']:.2f}",
+            two_decimals(s["layout_gap_percent"]),
+            two_decimals(s["worst_layout_gap_percent"]),
             f"{s['best_known_on']} of {s['layouts']}",
-            f"{s['aoi_over_bound']:.2f}",
-            f"{s['suite_gap_percent']:.2f}",
-            *(f"{s['shifted_gap_percent'][part]:.2f}" for part in shifted),
+            two_decimals(s["aoi_over_bound"]),
+            two_decimals(s["suite_gap_percent"]),
+            *(two_decimals(s["shifted_gap_percent"][part]) for part in shifted),
             f"{s['decision_ms']:.3g}",
         ]
         for s in summaries
