@@ -468,7 +468,7 @@ def test_the_gap_table_gathers_the_runs_trained_on_each_test_layout_in_one_row(t
         for seed, ret in ((1001, -190), (1000, -105))
     ]
     rows = gap_rows([*tuned, base])
-    name = "generalist from generalist, 20 generations on each test layout"
+    name = "generalist fine-tuned 20 generations on each test layout"
     assert [row["scenario"] for row in rows if row["method"] == name] == ["layout1001", "layout1000"]
     summaries = {s["method"]: s for s in method_summaries(rows)}
     assert summaries[name]["best_known_on"] == 1 and summaries[name]["layouts"] == 2

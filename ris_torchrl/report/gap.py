@@ -39,8 +39,10 @@ def method_name(run: Run) -> str:
     its one test layout with its start and budget, so that the runs of every layout share a row."""
     algo = run.config.algo
     if trains_on_its_test_layout(run.config):
-        start = f" from {base_name(str(algo.init_from))}" if algo.get("init_from") else ""
-        return f"{algo.name}{start}, {run.config.trainer.generations} generations on each test layout"
+        budget = f"{run.config.trainer.generations} generations on each test layout"
+        if algo.get("init_from"):
+            return f"{base_name(str(algo.init_from))} fine-tuned {budget}"
+        return f"{algo.name} trained {budget}"
     if "base" not in algo:
         return str(algo.name)
     if OmegaConf.is_list(algo.base):
