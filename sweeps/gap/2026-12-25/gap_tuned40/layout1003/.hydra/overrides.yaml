@@ -1,0 +1,6 @@
+- seed=0
+- env.layout_seed=1003
+- +experiment=gap_tuned
+- algo.init_from="/work/runs/gap_generalist/seed=0"
+- trainer.generations=40
+- threads=1
