@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -253,14 +254,19 @@ def gap(summaries: list[dict], out: Path) -> Path:
     """The quality-compute frontier: each method's mean gap to the best-known return over the
     held-out layouts against its decision time (log scale)."""
     fig, ax = plt.subplots(figsize=(7.0, 3.8))
-    for s in summaries:
-        ax.plot(s["decision_ms"], s["layout_gap_percent"], "o", color="tab:blue")
+    gaps = [s["layout_gap_percent"] for s in summaries]
+    spacing, label_y = 0.05 * (max(gaps) - min(gaps) or 1.0), -math.inf  # labels at least this far apart
+    for s in sorted(summaries, key=lambda s: s["layout_gap_percent"]):
+        point = (s["decision_ms"], s["layout_gap_percent"])
+        label_y = max(point[1], label_y + spacing)
+        ax.plot(*point, "o", color="tab:blue")
         ax.annotate(
             s["method"],
-            (s["decision_ms"], s["layout_gap_percent"]),
+            point,
+            xytext=(point[0] * 1.3, label_y),
             fontsize=7,
-            xytext=(4, 2),
-            textcoords="offset points",
+            va="center",
+            arrowprops={"arrowstyle": "-", "color": "0.6", "lw": 0.5},
         )
     ax.set_xscale("log")
     times = [s["decision_ms"] for s in summaries]
