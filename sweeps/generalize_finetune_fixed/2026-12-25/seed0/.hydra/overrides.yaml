@@ -1,0 +1,10 @@
+- seed=0
+- +experiment=generalize
+- algo.init_from=/work/runs/eb/s$\{seed\}
+- trainer.generations=40
+- env.layout=varied
+- env.resample_ris=True
+- env.resample_ris_share=0.5
+- +test.shifted=[ris_elsewhere,clustered,mixed]
+- threads=1
+- trainer.progress=False
